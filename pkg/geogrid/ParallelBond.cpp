@@ -1,0 +1,214 @@
+#include "ParallelBond.hpp"
+#include "kernels/ParallelBondKernel.hpp"
+
+#include <core/Omega.hpp>
+#include <core/Scene.hpp>
+
+namespace yade {
+
+YADE_PLUGIN((ParallelBondMat)(ParallelBondPhys)(Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys)(Law2_ScGeom6D_ParallelBondPhys_ParallelBond));
+
+namespace pb = geogrid::pbond;
+
+namespace {
+	pb::MaterialParameters parametersOf(const ParallelBondMat& m)
+	{
+		pb::MaterialParameters p;
+		p.kn               = m.kn;
+		p.ks               = m.ks;
+		p.frictionAngle    = m.frictionAngle;
+		p.pbKn             = m.pbKn;
+		p.pbKs             = m.pbKs;
+		p.radiusMultiplier = m.pbRadiusMultiplier;
+		p.tensile          = m.pbTensileStrength;
+		p.cohesion         = m.pbCohesion;
+		p.pbFrictionAngle  = m.pbFrictionAngle;
+		p.momentFactor     = m.pbMomentFactor;
+		return p;
+	}
+
+	pb::Section sectionOf(const ParallelBondPhys& p)
+	{
+		pb::Section s;
+		s.radius  = p.pbRadius;
+		s.area    = p.pbArea;
+		s.inertia = 0.25 * pb::pi * std::pow(p.pbRadius, 4);
+		s.polar   = 2 * s.inertia;
+		return s;
+	}
+
+	pb::Loads loadsOf(const ParallelBondPhys& p)
+	{
+		pb::Loads l;
+		l.normalForce   = p.pbNormalForce;
+		l.shearForce    = p.pbShearForce;
+		l.twistMoment   = p.pbTwistMoment;
+		l.bendingMoment = p.pbBendingMoment;
+		return l;
+	}
+
+	// Bond the interaction in its current state: loads start from zero at the present geometry.
+	void bond(ParallelBondPhys& p, const ParallelBondMat& m1, const ParallelBondMat& m2, const ScGeom6D& g)
+	{
+		const pb::Section s = pb::section(std::min(m1.pbRadiusMultiplier, m2.pbRadiusMultiplier), g.radius1, g.radius2);
+		p.pbState           = ParallelBondPhys::bonded;
+		p.pbRadius          = s.radius;
+		p.pbArea            = s.area;
+		p.pbKn              = std::min(m1.pbKn, m2.pbKn);
+		p.pbKs              = std::min(m1.pbKs, m2.pbKs);
+		p.pbTensileStrength = std::min(m1.pbTensileStrength, m2.pbTensileStrength);
+		p.pbCohesion        = std::min(m1.pbCohesion, m2.pbCohesion);
+		p.pbFrictionAngle   = std::min(m1.pbFrictionAngle, m2.pbFrictionAngle);
+		p.pbMomentFactor    = std::min(m1.pbMomentFactor, m2.pbMomentFactor);
+		p.pbNormalForce     = 0;
+		p.pbShearForce      = Vector3r::Zero();
+		p.pbTwistMoment     = 0;
+		p.pbBendingMoment   = Vector3r::Zero();
+		p.pbSigmaMax = p.pbTauMax = 0;
+		p.kn                      = p.linearKn + p.pbKn * s.area;
+		p.ks                      = p.linearKs + p.pbKs * s.area;
+		p.kr                      = p.pbKn * s.inertia;
+		p.ktw                     = p.pbKs * s.polar;
+		p.frameNormal             = g.normal;
+		p.prevOverlap             = g.penetrationDepth;
+	}
+} // namespace
+
+void ParallelBondMat::postLoad(ParallelBondMat&) { pb::checkMaterial(parametersOf(*this), "ParallelBondMat"); }
+
+void ParallelBondPhys::breakBond(int why)
+{
+	pbState         = why;
+	pbNormalForce   = 0;
+	pbShearForce    = Vector3r::Zero();
+	pbTwistMoment   = 0;
+	pbBendingMoment = Vector3r::Zero();
+	kn              = linearKn;
+	ks              = linearKs;
+	kr = ktw = 0;
+}
+
+void Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys::go(
+        const shared_ptr<Material>& b1, const shared_ptr<Material>& b2, const shared_ptr<Interaction>& interaction)
+{
+	// setBondsNow acts during exactly one iteration, the first in which it is seen.
+	if (setBondsNow && bondingIter == -1) bondingIter = scene->iter;
+	if (bondingIter != -1 && bondingIter != scene->iter) {
+		bondingIter = -1;
+		setBondsNow = false;
+	}
+	const ParallelBondMat* m1   = YADE_CAST<ParallelBondMat*>(b1.get());
+	const ParallelBondMat* m2   = YADE_CAST<ParallelBondMat*>(b2.get());
+	const ScGeom6D*        geom = dynamic_cast<ScGeom6D*>(interaction->geom.get());
+	if (!geom)
+		throw std::runtime_error(
+		        "Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys: interaction #" + std::to_string(interaction->getId1()) + "+#"
+		        + std::to_string(interaction->getId2()) + " has geometry " + interaction->geom->getClassName()
+		        + ", expected ScGeom6D (use the *_ScGeom6D geometry functors)");
+	const bool bondable = setBondsNow && m1->pbKn > 0 && m2->pbKn > 0;
+	if (interaction->phys) {
+		if (bondable) {
+			auto* p = YADE_CAST<ParallelBondPhys*>(interaction->phys.get());
+			if (!p->isBonded()) bond(*p, *m1, *m2, *geom);
+		}
+		return;
+	}
+	// Values are checked here too: attributes inherited from FrictMat do not trigger postLoad.
+	pb::checkMaterial(parametersOf(*m1), "ParallelBondMat(id=" + std::to_string(m1->id) + ")");
+	pb::checkMaterial(parametersOf(*m2), "ParallelBondMat(id=" + std::to_string(m2->id) + ")");
+	auto p                    = shared_ptr<ParallelBondPhys>(new ParallelBondPhys());
+	p->linearKn               = pb::seriesStiffness(m1->kn, m2->kn);
+	p->linearKs               = pb::seriesStiffness(m1->ks, m2->ks);
+	p->kn                     = p->linearKn;
+	p->ks                     = p->linearKs;
+	p->tangensOfFrictionAngle = std::tan(std::min(m1->frictionAngle, m2->frictionAngle));
+	p->frameNormal            = geom->normal;
+	p->prevOverlap            = geom->penetrationDepth;
+	if (bondable) bond(*p, *m1, *m2, *geom);
+	interaction->phys = p;
+}
+
+bool Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I)
+{
+	ScGeom6D*         geom = YADE_CAST<ScGeom6D*>(ig.get());
+	ParallelBondPhys* phys = YADE_CAST<ParallelBondPhys*>(ip.get());
+	const Body::id_t  id1 = I->getId1(), id2 = I->getId2();
+	const State*      s1 = Body::byId(id1, scene)->state.get();
+	const State*      s2 = Body::byId(id2, scene)->state.get();
+	const Real        dt = scene->dt;
+	const Vector3r&   n  = geom->normal;
+	const Real        overlap = geom->penetrationDepth;
+
+	if (!phys->isBonded() && overlap < 0) return false; // separated, nothing holds it: erase
+
+	// Carry stored tangent quantities with the contact frame (rotation of the normal + mean spin about it).
+	const Real twistAngle = 0.5 * dt * n.dot(s1->angVel + s2->angVel);
+	if (phys->frameNormal != n) {
+		phys->linearShearForce = pb::carryWithFrame(phys->linearShearForce, phys->frameNormal, n, twistAngle);
+		if (phys->isBonded()) {
+			phys->pbShearForce    = pb::carryWithFrame(phys->pbShearForce, phys->frameNormal, n, twistAngle);
+			phys->pbBendingMoment = pb::carryWithFrame(phys->pbBendingMoment, phys->frameNormal, n, twistAngle);
+		}
+		phys->frameNormal = n;
+	} else if (twistAngle != 0) {
+		phys->linearShearForce = pb::carryWithFrame(phys->linearShearForce, n, n, twistAngle);
+		if (phys->isBonded()) {
+			phys->pbShearForce    = pb::carryWithFrame(phys->pbShearForce, n, n, twistAngle);
+			phys->pbBendingMoment = pb::carryWithFrame(phys->pbBendingMoment, n, n, twistAngle);
+		}
+	}
+	const Real dOverlap = overlap - phys->prevOverlap;
+	phys->prevOverlap   = overlap;
+
+	// Linear part: no tension, Coulomb-capped incremental shear.
+	const Real linearFn = pb::linearNormalForce(phys->linearKn, overlap);
+	if (overlap > 0) pb::updateLinearShear(phys->linearShearForce, geom->shearIncrement(), phys->linearKs, linearFn, phys->tangensOfFrictionAngle);
+	else
+		phys->linearShearForce = Vector3r::Zero();
+
+	// Bond part.
+	if (phys->isBonded()) {
+		pb::Increments d;
+		d.normal = dOverlap;
+		d.shear  = geom->shearIncrement();
+		pb::splitRotation((s2->angVel - s1->angVel) * dt, n, d.twist, d.bending);
+		pb::Loads         loads = loadsOf(*phys);
+		const pb::Section sec   = sectionOf(*phys);
+		pb::addIncrements(loads, d, sec, pb::Stiffness { phys->pbKn, phys->pbKs });
+		const pb::Strength strength { phys->pbTensileStrength, phys->pbCohesion, phys->pbFrictionAngle, phys->pbMomentFactor };
+		const pb::PeakStresses peak = pb::peakStresses(loads, sec, strength.momentFactor);
+		phys->pbSigmaMax            = peak.sigma;
+		phys->pbTauMax              = peak.tau;
+		const pb::Failure f         = pb::checkFailure(loads, sec, strength);
+		if (f == pb::Failure::none) {
+			phys->pbNormalForce   = loads.normalForce;
+			phys->pbShearForce    = loads.shearForce;
+			phys->pbTwistMoment   = loads.twistMoment;
+			phys->pbBendingMoment = loads.bendingMoment;
+		} else {
+			phys->breakBond(f == pb::Failure::tension ? ParallelBondPhys::brokenTension : ParallelBondPhys::brokenShear);
+			if (f == pb::Failure::tension) {
+#pragma omp atomic
+				++brokenInTension;
+			} else {
+#pragma omp atomic
+				++brokenInShear;
+			}
+			if (overlap < 0) return false;
+		}
+	}
+
+	phys->normalForce        = (linearFn + phys->pbNormalForce) * n;
+	phys->shearForce         = phys->linearShearForce + phys->pbShearForce;
+	const Vector3r force2    = phys->normalForce + phys->shearForce; // on body 2
+	const Vector3r pos2Shift = scene->isPeriodic ? scene->cell->intrShiftPos(I->cellDist) : Vector3r::Zero();
+	applyForceAtContactPoint(-force2, geom->contactPoint, id1, s1->se3.position, id2, s2->se3.position + pos2Shift);
+	if (phys->isBonded()) {
+		const Vector3r moment2 = phys->pbTwistMoment * n + phys->pbBendingMoment;
+		scene->forces.addTorque(id1, -moment2);
+		scene->forces.addTorque(id2, moment2);
+	}
+	return true;
+}
+
+} // namespace yade

@@ -1,0 +1,126 @@
+// Parallel-bond contact law for bonded-sphere geogrids: material, interaction physics, the
+// Ip2 functor that creates (and bonds) contacts and the Law2 functor that updates them.
+// The maths lives in kernels/ParallelBondKernel.hpp; these classes are the YADE wrapping.
+#pragma once
+
+#include <core/Dispatching.hpp>
+#include <pkg/common/ElastMat.hpp>
+#include <pkg/dem/FrictPhys.hpp>
+#include <pkg/dem/ScGeom.hpp>
+
+#include <limits>
+
+namespace yade {
+
+class ParallelBondMat : public FrictMat {
+public:
+	virtual ~ParallelBondMat() = default;
+	void postLoad(ParallelBondMat&);
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR(ParallelBondMat, FrictMat,
+		"Material of the PFC-style linear + parallel-bond contact model (Potyondy & Cundall 2004; strength form of PFC 5's "
+		"linear parallel bond). The linear part uses :yref:`kn<ParallelBondMat.kn>` and :yref:`ks<ParallelBondMat.ks>` "
+		"(per body, combined in series) and friction tan(:yref:`frictionAngle<FrictMat.frictionAngle>`); ``young`` and "
+		"``poisson`` are not used. The bond part is active only between two bodies whose ``pbKn`` is > 0. Walls, boxes and "
+		"clump members use this material for their linear contacts (set ``pbKn=0``). Values are checked when set: "
+		"a bad one raises ValueError naming it.",
+		((Real, kn, 1e8, Attr::triggerPostLoad, "Linear normal stiffness of one body [N/m]; a contact's is the two bodies' values in series. Default 1e8 N/m."))
+		((Real, ks, 1e8, Attr::triggerPostLoad, "Linear shear stiffness of one body [N/m]; a contact's is the two bodies' values in series. Default 1e8 N/m."))
+		((Real, pbKn, 0, Attr::triggerPostLoad, "Parallel-bond normal stiffness per unit area k̄n [Pa/m]. 0 (default): this body never bonds."))
+		((Real, pbKs, 0, Attr::triggerPostLoad, "Parallel-bond shear stiffness per unit area k̄s [Pa/m]. Default 0."))
+		((Real, pbRadiusMultiplier, 1, Attr::triggerPostLoad, "Bond radius multiplier λ̄ > 0: bond radius R̄ = λ̄·min(R1, R2) [-]. Default 1."))
+		((Real, pbTensileStrength, std::numeric_limits<Real>::infinity(), Attr::triggerPostLoad, "Bond tensile strength σ̄c [Pa] (≥ 0). Default +inf (unbreakable)."))
+		((Real, pbCohesion, std::numeric_limits<Real>::infinity(), Attr::triggerPostLoad, "Bond cohesion c̄ [Pa] (≥ 0): shear strength is c̄ + σ tan φ̄ with σ = F̄n/Ā compressive. Default +inf."))
+		((Real, pbFrictionAngle, 0, Attr::triggerPostLoad, "Bond friction angle φ̄ [rad] in [0, π/2). 0 (default) gives a constant shear strength c̄ (PFC 4 / 2004 form)."))
+		((Real, pbMomentFactor, 1, Attr::triggerPostLoad, "Moment-contribution factor β̄ in [0, 1] of the peak bond stresses [-]. Default 1."))
+		,
+		createIndex();
+	);
+	// clang-format on
+	REGISTER_CLASS_INDEX(ParallelBondMat, FrictMat);
+};
+REGISTER_SERIALIZABLE(ParallelBondMat);
+
+class ParallelBondPhys : public RotStiffFrictPhys {
+public:
+	virtual ~ParallelBondPhys() = default;
+	enum { neverBonded = 0, brokenTension = 1, brokenShear = 2, bonded = 3 };
+	bool isBonded() const { return pbState == bonded; }
+	void breakBond(int why);
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR(ParallelBondPhys, RotStiffFrictPhys,
+		"Interaction physics of the linear + parallel-bond model. :yref:`kn<NormPhys.kn>`, :yref:`ks<NormShearPhys.ks>` hold the "
+		"contact's current tangent stiffness (linear part plus, while bonded, k̄n·Ā and k̄s·Ā) and "
+		":yref:`kr<RotStiffFrictPhys.kr>`, :yref:`ktw<RotStiffFrictPhys.ktw>` the bond's bending and twisting stiffness "
+		"(k̄n·Ī, k̄s·J̄) so that YADE's GlobalStiffnessTimeStepper and servos see them. :yref:`normalForce<NormPhys.normalForce>` "
+		"and :yref:`shearForce<NormShearPhys.shearForce>` are the total force on body 2 (linear + bond) [N]. Forces and "
+		"moments are those acting on body 2; the normal points from body 1 to body 2.",
+		((int, pbState, 0, , "Bond state, PFC's codes: 0 never bonded, 1 broken in tension, 2 broken in shear, 3 bonded."))
+		((Real, pbRadius, 0, , "Bond radius R̄ = λ̄·min(R1, R2) [m]."))
+		((Real, pbArea, 0, , "Bond cross-section area Ā = πR̄² [m²]."))
+		((Real, pbKn, 0, , "Bond normal stiffness per unit area k̄n [Pa/m] of this contact."))
+		((Real, pbKs, 0, , "Bond shear stiffness per unit area k̄s [Pa/m] of this contact."))
+		((Real, pbTensileStrength, std::numeric_limits<Real>::infinity(), , "Bond tensile strength σ̄c [Pa]."))
+		((Real, pbCohesion, std::numeric_limits<Real>::infinity(), , "Bond cohesion c̄ [Pa]."))
+		((Real, pbFrictionAngle, 0, , "Bond friction angle φ̄ [rad]."))
+		((Real, pbMomentFactor, 1, , "Moment-contribution factor β̄ [-]."))
+		((Real, pbNormalForce, 0, , "Bond normal force F̄n [N], positive in compression."))
+		((Vector3r, pbShearForce, Vector3r::Zero(), , "Bond shear force F̄s on body 2 [N] (global frame, in the contact plane)."))
+		((Real, pbTwistMoment, 0, , "Bond twisting moment M̄t on body 2 about the normal [N·m]."))
+		((Vector3r, pbBendingMoment, Vector3r::Zero(), , "Bond bending moment M̄b on body 2 [N·m] (global frame, in the contact plane)."))
+		((Real, pbSigmaMax, 0, , "Current peak normal stress of the bond σ̄ = −F̄n/Ā + β̄|M̄b|R̄/Ī [Pa], tension positive."))
+		((Real, pbTauMax, 0, , "Current peak shear stress of the bond τ̄ = |F̄s|/Ā + β̄|M̄t|R̄/J̄ [Pa]."))
+		((Real, linearKn, 0, , "Normal stiffness of the linear part [N/m] (the two bodies' kn in series)."))
+		((Real, linearKs, 0, , "Shear stiffness of the linear part [N/m] (the two bodies' ks in series)."))
+		((Vector3r, linearShearForce, Vector3r::Zero(), , "Shear force of the linear (frictional) part on body 2 [N]."))
+		((Vector3r, frameNormal, Vector3r::Zero(), , "Contact normal at the last update; the stored shear forces and bending moment are carried from it to the current normal [-]."))
+		((Real, prevOverlap, 0, , "Overlap (penetration depth) at the last update [m]; its increase drives the bond normal force."))
+		,
+		createIndex();
+	);
+	// clang-format on
+	REGISTER_CLASS_INDEX(ParallelBondPhys, RotStiffFrictPhys);
+};
+REGISTER_SERIALIZABLE(ParallelBondPhys);
+
+class Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys : public IPhysFunctor {
+public:
+	void go(const shared_ptr<Material>& m1, const shared_ptr<Material>& m2, const shared_ptr<Interaction>& interaction) override;
+	FUNCTOR2D(ParallelBondMat, ParallelBondMat);
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS(Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys, IPhysFunctor,
+		"Create :yref:`ParallelBondPhys` from two :yref:`ParallelBondMat`. Linear stiffnesses are the bodies' values in series; "
+		"friction is tan of the smaller frictionAngle. Bond parameters of a pair are the smaller of the two materials' values "
+		"(identical for a grid of one material). With :yref:`setBondsNow<Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys.setBondsNow>`, "
+		"every interaction it handles in that step between two bodies with pbKn > 0 is bonded in its current (stress-free) "
+		"state, including pairs a small gap apart that the geometry functor detects (Ig2_Sphere_Sphere_ScGeom6D.interactionDetectionFactor "
+		"with a matching Bo1_Sphere_Aabb.aabbEnlargeFactor).",
+		((bool, setBondsNow, false, , "Bond all bondable interactions handled in the current step; turns itself off at the next step. Default False."))
+		((long, bondingIter, -1, Attr::readonly, "Iteration in which setBondsNow is acting (-1 when idle)."))
+	);
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys);
+
+class Law2_ScGeom6D_ParallelBondPhys_ParallelBond : public LawFunctor {
+public:
+	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
+	FUNCTOR2D(ScGeom6D, ParallelBondPhys);
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS(Law2_ScGeom6D_ParallelBondPhys_ParallelBond, LawFunctor,
+		"Linear + parallel-bond contact law (PFC3D 'linearpbond'; Potyondy & Cundall 2004, Int. J. Rock Mech. Min. Sci. 41, "
+		"1329-1364; strength form of PFC 5, with c̄ + σ tan φ̄ shear strength). Linear part: F_n = k_n·max(overlap, 0), "
+		"incremental shear δF_s = −k_s δU_s capped by μF_n, no tension. Bond part (while pbState = 3), incrementally: "
+		"ΔF̄n = k̄nĀΔUn, ΔF̄s = −k̄sĀΔUs, ΔM̄t = −k̄sJ̄Δθt, ΔM̄b = −k̄nĪΔθb with Δθ = (ω2 − ω1)Δt; the stored shear force and "
+		"bending moment are carried with the contact frame by exact rotations (objective under rigid-body motion). Failure: "
+		"tension when σ̄ ≥ σ̄c, else shear when τ̄ ≥ c̄ + (F̄n/Ā) tan φ̄; the bond's loads and stiffness then vanish and the "
+		"contact goes on as the linear part. An unbonded interaction is erased when the surfaces separate, a bonded one never. "
+		"Use with Ig2_Sphere_Sphere_ScGeom6D, Ig2_Box_Sphere_ScGeom6D or Ig2_Facet_Sphere_ScGeom6D.",
+		((long, brokenInTension, 0, , "Bonds broken in tension by this functor since it was created [-]."))
+		((long, brokenInShear, 0, , "Bonds broken in shear by this functor since it was created [-]."))
+	);
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(Law2_ScGeom6D_ParallelBondPhys_ParallelBond);
+
+} // namespace yade

@@ -1,0 +1,203 @@
+// Pure maths of the parallel bond (Potyondy & Cundall 2004, Int. J. Rock Mech. Min. Sci. 41:1329;
+// strength form of PFC 5's linear parallel bond model, "linearpbond") and of the linear
+// frictional contact that acts beside it. Plain functions on Eigen types; no YADE.
+//
+// Conventions (those of YADE's ScGeom): the contact normal n points from body 1 to body 2.
+// Forces and moments stored here are those the bond exerts on body 2; body 1 gets the opposite.
+// The normal force is positive in compression; the overlap (penetration) is positive when the
+// surfaces interpenetrate and its increase is a compressive normal displacement.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace geogrid {
+namespace pbond {
+
+	using Vec3 = Eigen::Matrix<double, 3, 1>;
+
+	constexpr double pi = 3.14159265358979323846;
+
+	// Cross-section of a bond of radius R = lambda * min(R1, R2) [m]: area A = pi R^2 [m^2],
+	// second moment of area I = pi R^4 / 4 [m^4], polar moment J = 2 I [m^4].
+	struct Section {
+		double radius  = 0;
+		double area    = 0;
+		double inertia = 0;
+		double polar   = 0;
+	};
+
+	inline Section section(double radiusMultiplier, double radius1, double radius2)
+	{
+		if (!(radiusMultiplier > 0)) throw std::invalid_argument("parallel bond: radius multiplier must be > 0, got " + std::to_string(radiusMultiplier));
+		if (!(radius1 > 0 && radius2 > 0))
+			throw std::invalid_argument(
+			        "parallel bond: particle radii must be > 0, got " + std::to_string(radius1) + " and " + std::to_string(radius2));
+		Section s;
+		s.radius  = radiusMultiplier * std::min(radius1, radius2);
+		s.area    = pi * s.radius * s.radius;
+		s.inertia = 0.25 * pi * std::pow(s.radius, 4);
+		s.polar   = 2 * s.inertia;
+		return s;
+	}
+
+	// Bond stiffness per unit area [Pa/m] and strength parameters.
+	struct Stiffness {
+		double kn = 0; // normal stiffness per unit area [Pa/m]
+		double ks = 0; // shear stiffness per unit area [Pa/m]
+	};
+	struct Strength {
+		double tensile       = std::numeric_limits<double>::infinity(); // sigma_c [Pa]
+		double cohesion      = std::numeric_limits<double>::infinity(); // c [Pa]
+		double frictionAngle = 0;                                        // phi [rad], 0: constant shear strength c
+		double momentFactor  = 1;                                        // beta in [0, 1]
+	};
+
+	// Loads carried by an intact bond (on body 2).
+	struct Loads {
+		double normalForce   = 0;             // [N], > 0 compression, along n
+		Vec3   shearForce    = Vec3::Zero();  // [N], in the tangent plane
+		double twistMoment   = 0;             // [N m], about n
+		Vec3   bendingMoment = Vec3::Zero();  // [N m], in the tangent plane
+	};
+
+	// Relative motion of body 2 with respect to body 1 over one step.
+	struct Increments {
+		double normal  = 0;            // increase of overlap [m] (> 0: approach)
+		Vec3   shear   = Vec3::Zero(); // tangential displacement at the contact [m]
+		double twist   = 0;            // rotation about n [rad]
+		Vec3   bending = Vec3::Zero(); // rotation about tangent axes [rad]
+	};
+
+	// Split a relative rotation vector dtheta = (w2 - w1) dt into twist (about n) and bending.
+	inline void splitRotation(const Vec3& relativeRotation, const Vec3& normal, double& twist, Vec3& bending)
+	{
+		twist   = normal.dot(relativeRotation);
+		bending = relativeRotation - twist * normal;
+	}
+
+	// Carry a tangent vector with the contact frame: the smallest rotation that takes oldNormal to
+	// newNormal, followed by a rotation of twistAngle [rad] about newNormal. Both rotations are
+	// exact (Rodrigues), so the vector's length is preserved to rounding for any step size; the
+	// result is also projected on the new tangent plane to remove rounding drift.
+	inline Vec3 carryWithFrame(const Vec3& v, const Vec3& oldNormal, const Vec3& newNormal, double twistAngle)
+	{
+		Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors(oldNormal, newNormal);
+		Vec3               r = q * v;
+		if (twistAngle != 0) r = Eigen::AngleAxisd(twistAngle, newNormal) * r;
+		return r - newNormal.dot(r) * newNormal;
+	}
+
+	// Incremental elastic update (PFC's force-displacement law of the parallel bond):
+	//   Fn += kn A dUn,  Fs -= ks A dUs,  Mt -= ks J dThetaT,  Mb -= kn I dThetaB.
+	inline void addIncrements(Loads& l, const Increments& d, const Section& s, const Stiffness& k)
+	{
+		l.normalForce += k.kn * s.area * d.normal;
+		l.shearForce -= k.ks * s.area * d.shear;
+		l.twistMoment -= k.ks * s.polar * d.twist;
+		l.bendingMoment -= k.kn * s.inertia * d.bending;
+	}
+
+	// Peak stresses on the bond periphery (tension positive for sigma):
+	//   sigma = -Fn/A + beta |Mb| R / I,   tau = |Fs|/A + beta |Mt| R / J.
+	struct PeakStresses {
+		double sigma = 0; // [Pa]
+		double tau   = 0; // [Pa]
+	};
+	inline PeakStresses peakStresses(const Loads& l, const Section& s, double momentFactor)
+	{
+		PeakStresses p;
+		p.sigma = -l.normalForce / s.area + momentFactor * l.bendingMoment.norm() * s.radius / s.inertia;
+		p.tau   = l.shearForce.norm() / s.area + momentFactor * std::abs(l.twistMoment) * s.radius / s.polar;
+		return p;
+	}
+
+	// Shear strength c + sigma_c tan(phi) with sigma_c = Fn/A the compressive normal stress
+	// (negative under tension, which lowers the strength); c alone when phi == 0.
+	inline double shearStrength(const Strength& st, double compressiveStress)
+	{
+		if (st.frictionAngle == 0) return st.cohesion;
+		return st.cohesion + compressiveStress * std::tan(st.frictionAngle);
+	}
+
+	enum class Failure { none = 0, tension = 1, shear = 2 };
+
+	// Tension is checked first (as PFC does): sigma >= sigma_c breaks in tension, else
+	// tau >= shear strength breaks in shear.
+	inline Failure checkFailure(const Loads& l, const Section& s, const Strength& st)
+	{
+		const PeakStresses p = peakStresses(l, s, st.momentFactor);
+		if (p.sigma >= st.tensile) return Failure::tension;
+		if (p.tau >= shearStrength(st, l.normalForce / s.area)) return Failure::shear;
+		return Failure::none;
+	}
+
+	// Elastic strain energy stored in the bond [J].
+	inline double elasticEnergy(const Loads& l, const Section& s, const Stiffness& k)
+	{
+		double e = 0;
+		if (k.kn > 0) e += 0.5 * l.normalForce * l.normalForce / (k.kn * s.area) + 0.5 * l.bendingMoment.squaredNorm() / (k.kn * s.inertia);
+		if (k.ks > 0) e += 0.5 * l.shearForce.squaredNorm() / (k.ks * s.area) + 0.5 * l.twistMoment * l.twistMoment / (k.ks * s.polar);
+		return e;
+	}
+
+	// Parameters of one material of the linear + parallel-bond model, as a user sets them.
+	struct MaterialParameters {
+		double kn = 0, ks = 0;                  // linear stiffness per body [N/m]
+		double frictionAngle = 0;               // linear friction angle [rad]
+		double pbKn = 0, pbKs = 0;              // bond stiffness per unit area [Pa/m]
+		double radiusMultiplier = 1;            // lambda [-]
+		double tensile = 0, cohesion = 0;       // [Pa]
+		double pbFrictionAngle = 0;             // [rad]
+		double momentFactor = 1;                // beta [-]
+	};
+
+	// Throws std::invalid_argument naming the first bad value and what was expected.
+	inline void checkMaterial(const MaterialParameters& m, const std::string& who)
+	{
+		auto fail = [&](const std::string& name, double v, const std::string& expected) {
+			throw std::invalid_argument(who + "." + name + " = " + std::to_string(v) + " is invalid: expected " + expected);
+		};
+		auto nonNegative = [&](const std::string& name, double v) {
+			if (!(v >= 0)) fail(name, v, "a value >= 0");
+		};
+		nonNegative("kn", m.kn);
+		nonNegative("ks", m.ks);
+		nonNegative("pbKn", m.pbKn);
+		nonNegative("pbKs", m.pbKs);
+		nonNegative("pbTensileStrength", m.tensile);
+		nonNegative("pbCohesion", m.cohesion);
+		if (!(m.radiusMultiplier > 0) || std::isinf(m.radiusMultiplier)) fail("pbRadiusMultiplier", m.radiusMultiplier, "a finite value > 0");
+		if (!(m.momentFactor >= 0 && m.momentFactor <= 1)) fail("pbMomentFactor", m.momentFactor, "a value in [0, 1]");
+		if (!(m.pbFrictionAngle >= 0 && m.pbFrictionAngle < pi / 2)) fail("pbFrictionAngle", m.pbFrictionAngle, "an angle in [0, pi/2) rad");
+		if (!(m.frictionAngle >= 0 && m.frictionAngle < pi / 2)) fail("frictionAngle", m.frictionAngle, "an angle in [0, pi/2) rad");
+	}
+
+	// ---- the linear frictional contact that acts beside the bond (PFC 4 linear model) ----
+
+	// Two springs in series [N/m]; 0 when either is 0.
+	inline double seriesStiffness(double k1, double k2) { return (k1 > 0 && k2 > 0) ? k1 * k2 / (k1 + k2) : 0.0; }
+
+	// Normal force of the linear part [N]: kn * overlap in compression, no tension.
+	inline double linearNormalForce(double kn, double overlap) { return overlap > 0 ? kn * overlap : 0.0; }
+
+	// Incremental shear force of the linear part, Fs -= ks dUs, capped by Coulomb |Fs| <= mu Fn.
+	// Returns true when the contact slides (the cap was active).
+	inline bool updateLinearShear(Vec3& shearForce, const Vec3& shearIncrement, double ks, double normalForce, double frictionCoefficient)
+	{
+		shearForce -= ks * shearIncrement;
+		const double cap = frictionCoefficient * std::max(normalForce, 0.0);
+		const double mag = shearForce.norm();
+		if (mag > cap) {
+			shearForce = (mag > 0) ? Vec3(shearForce * (cap / mag)) : Vec3::Zero();
+			return true;
+		}
+		return false;
+	}
+
+} // namespace pbond
+} // namespace geogrid

@@ -1,0 +1,267 @@
+// Unit tests of the parallel-bond kernel against closed-form values.
+#include "ParallelBondKernel.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace geogrid::pbond;
+
+namespace {
+// Geogrid-like numbers (Table 2 of the methods brief): kn = ks = 6.27e7 kPa/m = 6.27e10 Pa/m,
+// r_p = 0.5, sphere radii 0.75 mm and 1.5 mm.
+const double kBar  = 6.27e10;
+const double r1    = 0.75e-3;
+const double r2    = 1.5e-3;
+const double relEq = 1e-12; // pure arithmetic: agreement to rounding
+
+Section sec() { return section(0.5, r1, r2); }
+} // namespace
+
+TEST(Section, RadiusAreaAndMoments)
+{
+	const Section s = sec();
+	const double  R = 0.5 * r1;
+	EXPECT_NEAR(s.radius, R, relEq * R);
+	EXPECT_NEAR(s.area, pi * R * R, relEq * s.area);
+	EXPECT_NEAR(s.inertia, pi * std::pow(R, 4) / 4, relEq * s.inertia);
+	EXPECT_NEAR(s.polar, pi * std::pow(R, 4) / 2, relEq * s.polar);
+}
+
+TEST(Section, RejectsNonPositiveMultiplier)
+{
+	EXPECT_THROW(section(0.0, r1, r2), std::invalid_argument);
+	EXPECT_THROW(section(-0.5, r1, r2), std::invalid_argument);
+	try {
+		section(-0.5, r1, r2);
+	} catch (const std::invalid_argument& e) {
+		EXPECT_NE(std::string(e.what()).find("-0.5"), std::string::npos) << e.what();
+	}
+}
+
+TEST(Increments, FourStiffnessesMatchClosedForm)
+{
+	const Section   s = sec();
+	const Stiffness k { kBar, 0.5 * kBar };
+	Loads           l;
+	Increments      d;
+	d.normal  = 1e-6;
+	d.shear   = Vec3(2e-6, 0, 0);
+	d.twist   = 1e-3;
+	d.bending = Vec3(0, 3e-3, 0);
+	addIncrements(l, d, s, k);
+	EXPECT_NEAR(l.normalForce, kBar * s.area * 1e-6, relEq * std::abs(l.normalForce));
+	EXPECT_NEAR(l.shearForce.x(), -0.5 * kBar * s.area * 2e-6, relEq * l.shearForce.norm());
+	EXPECT_NEAR(l.twistMoment, -0.5 * kBar * s.polar * 1e-3, relEq * std::abs(l.twistMoment));
+	EXPECT_NEAR(l.bendingMoment.y(), -kBar * s.inertia * 3e-3, relEq * l.bendingMoment.norm());
+	// A second identical increment doubles every load (linearity of the incremental update).
+	Loads l2 = l;
+	addIncrements(l2, d, s, k);
+	EXPECT_NEAR(l2.normalForce, 2 * l.normalForce, relEq * std::abs(l2.normalForce));
+	EXPECT_NEAR((l2.bendingMoment - 2 * l.bendingMoment).norm(), 0, relEq * l2.bendingMoment.norm());
+}
+
+TEST(Increments, SplitRotationIntoTwistAndBending)
+{
+	const Vec3 n = Vec3(1, 1, 0).normalized();
+	double     tw;
+	Vec3       b;
+	splitRotation(Vec3(1, 0, 2), n, tw, b);
+	EXPECT_NEAR(tw, 1 / std::sqrt(2.0), 1e-15);
+	EXPECT_NEAR(b.dot(n), 0, 1e-15);
+	EXPECT_NEAR((b + tw * n - Vec3(1, 0, 2)).norm(), 0, 1e-15);
+}
+
+TEST(Frame, CarryPreservesLengthAndFollowsRigidRotation)
+{
+	// A preloaded bond turned through 90 degrees about the y axis in 1000 steps: the carried
+	// shear force and bending moment must equal the rotated originals (objectivity).
+	const Vec3   n0(1, 0, 0);
+	const Vec3   fs0(0, 3.0, 4.0), mb0(0, -1.0, 2.0);
+	const int    steps = 1000;
+	const double step  = (pi / 2) / steps;
+	Vec3         n = n0, fs = fs0, mb = mb0;
+	for (int i = 0; i < steps; ++i) {
+		const Vec3 nNew = Eigen::AngleAxisd(step, Vec3::UnitY()) * n;
+		fs              = carryWithFrame(fs, n, nNew, 0.0);
+		mb              = carryWithFrame(mb, n, nNew, 0.0);
+		n               = nNew;
+	}
+	const Eigen::Matrix3d R = Eigen::AngleAxisd(pi / 2, Vec3::UnitY()).toRotationMatrix();
+	// Each step is an exact rotation: error is rounding accumulated over 1000 steps.
+	EXPECT_NEAR((n - R * n0).norm(), 0, 1e-12);
+	EXPECT_NEAR((fs - R * fs0).norm(), 0, 1e-12 * fs0.norm());
+	EXPECT_NEAR((mb - R * mb0).norm(), 0, 1e-12 * mb0.norm());
+	EXPECT_NEAR(fs.norm(), fs0.norm(), 1e-13 * fs0.norm());
+}
+
+TEST(Frame, TwistRotatesAboutTheNormal)
+{
+	const Vec3 n(0, 0, 1);
+	const Vec3 v = carryWithFrame(Vec3(1, 0, 0), n, n, pi / 2);
+	EXPECT_NEAR((v - Vec3(0, 1, 0)).norm(), 0, 1e-15);
+}
+
+TEST(Strength, PeakStressesFormula)
+{
+	const Section s = sec();
+	Loads         l;
+	l.normalForce   = -2.0; // 2 N of tension
+	l.bendingMoment = Vec3(0, 1e-4, 0);
+	l.shearForce    = Vec3(0.5, 0, 0);
+	l.twistMoment   = 2e-4;
+	const PeakStresses p = peakStresses(l, s, 0.7);
+	EXPECT_NEAR(p.sigma, 2.0 / s.area + 0.7 * 1e-4 * s.radius / s.inertia, relEq * p.sigma);
+	EXPECT_NEAR(p.tau, 0.5 / s.area + 0.7 * 2e-4 * s.radius / s.polar, relEq * p.tau);
+}
+
+TEST(Strength, TensionFailsExactlyAtTensileStrength)
+{
+	const Section s = sec();
+	Strength      st;
+	st.tensile  = 297e6;
+	st.cohesion = 1e20;
+	Loads l;
+	l.normalForce = -std::nextafter(297e6, 0.0) * s.area * (1 - 1e-9);
+	EXPECT_EQ(checkFailure(l, s, st), Failure::none);
+	l.normalForce = -297e6 * s.area;
+	EXPECT_EQ(checkFailure(l, s, st), Failure::tension);
+}
+
+TEST(Strength, ShearStrengthWithoutAndWithFriction)
+{
+	const Section s = sec();
+	Strength      st;
+	st.tensile  = 1e20;
+	st.cohesion = 100e6;
+	Loads l;
+	// phi = 0: constant strength c, whatever the normal force.
+	l.normalForce   = 50.0; // compression
+	l.shearForce.x() = 100e6 * s.area * (1 - 1e-9);
+	EXPECT_EQ(checkFailure(l, s, st), Failure::none);
+	l.shearForce.x() = 100e6 * s.area;
+	EXPECT_EQ(checkFailure(l, s, st), Failure::shear);
+	// phi = 30 deg: strength c + (Fn/A) tan(phi) under compression.
+	st.frictionAngle     = pi / 6;
+	const double sigmaC  = l.normalForce / s.area;
+	const double tauStar = 100e6 + sigmaC * std::tan(pi / 6);
+	EXPECT_NEAR(shearStrength(st, sigmaC), tauStar, relEq * tauStar);
+	l.shearForce.x() = tauStar * s.area * (1 - 1e-9);
+	EXPECT_EQ(checkFailure(l, s, st), Failure::none);
+	l.shearForce.x() = tauStar * s.area * (1 + 1e-9);
+	EXPECT_EQ(checkFailure(l, s, st), Failure::shear);
+	// Tension lowers it.
+	EXPECT_LT(shearStrength(st, -10e6), 100e6);
+}
+
+TEST(Strength, BendingFailureScalesWithMomentFactor)
+{
+	const Section s = sec();
+	Strength      st;
+	st.tensile      = 297e6;
+	st.cohesion     = 1e20;
+	st.momentFactor = 0.25;
+	// Pure bending: sigma = beta M R / I reaches sigma_c at M* = sigma_c I / (beta R).
+	const double Mstar = 297e6 * s.inertia / (0.25 * s.radius);
+	Loads        l;
+	l.bendingMoment = Vec3(0, Mstar * (1 - 1e-9), 0);
+	EXPECT_EQ(checkFailure(l, s, st), Failure::none);
+	l.bendingMoment = Vec3(0, Mstar * (1 + 1e-9), 0);
+	EXPECT_EQ(checkFailure(l, s, st), Failure::tension);
+	// beta = 0: moments never break the bond.
+	st.momentFactor = 0;
+	l.bendingMoment *= 1e6;
+	EXPECT_EQ(checkFailure(l, s, st), Failure::none);
+}
+
+TEST(Energy, QuadraticFormOfTheLoads)
+{
+	const Section   s = sec();
+	const Stiffness k { kBar, kBar };
+	Loads           l;
+	Increments      d;
+	d.normal = 1e-6;
+	d.shear  = Vec3(0, 1e-6, 0);
+	addIncrements(l, d, s, k);
+	// E = 1/2 kA du^2 for each translational mode.
+	const double expected = 0.5 * kBar * s.area * 2e-12;
+	EXPECT_NEAR(elasticEnergy(l, s, k), expected, relEq * expected);
+}
+
+TEST(Energy, LeapfrogOscillatorConservesEnergy)
+{
+	// Two equal masses joined axially by the bond, integrated with the same central-difference
+	// scheme as YADE's NewtonIntegrator. The discrete energy oscillates with relative amplitude
+	// O((omega dt)^2) but does not drift; at omega dt = 0.05 the bound 2e-3 holds with margin.
+	const Section   s = sec();
+	const Stiffness k { kBar, kBar };
+	const double    m = 1e-5, kk = kBar * s.area, mu = m / 2, omega = std::sqrt(kk / mu);
+	const double    dt = 0.05 / omega;
+	double          x = 0, v = 1e-3, fn = 0; // x: increase of overlap, v: approach velocity
+	Loads           l;
+	const double    e0 = 0.5 * mu * v * v;
+	double          worst = 0;
+	const int       steps = static_cast<int>(200 * 2 * pi / omega / dt); // 200 periods
+	for (int i = 0; i < steps; ++i) {
+		Increments d;
+		d.normal = v * dt;
+		x += d.normal;
+		addIncrements(l, d, s, k);
+		fn = l.normalForce;
+		const double vHalfOld = v;
+		v -= fn / mu * dt;
+		const double vMid = 0.5 * (vHalfOld + v);
+		const double e    = 0.5 * mu * vMid * vMid + elasticEnergy(l, s, k);
+		worst             = std::max(worst, std::abs(e - e0) / e0);
+	}
+	EXPECT_LT(worst, 2e-3);
+	EXPECT_NEAR(fn, kk * x, 1e-9 * kk * std::abs(x) + 1e-15);
+}
+
+TEST(Linear, SeriesNoTensionAndCoulombCap)
+{
+	EXPECT_DOUBLE_EQ(seriesStiffness(4.82e8, 4.82e8), 2.41e8);
+	EXPECT_DOUBLE_EQ(seriesStiffness(0, 1e8), 0);
+	EXPECT_DOUBLE_EQ(linearNormalForce(1e8, -1e-6), 0);
+	EXPECT_DOUBLE_EQ(linearNormalForce(1e8, 1e-6), 100);
+	Vec3 fs = Vec3::Zero();
+	EXPECT_FALSE(updateLinearShear(fs, Vec3(1e-7, 0, 0), 1e8, 100, 0.5));
+	EXPECT_NEAR(fs.x(), -10, 1e-12);
+	EXPECT_TRUE(updateLinearShear(fs, Vec3(1e-6, 0, 0), 1e8, 100, 0.5));
+	EXPECT_NEAR(fs.norm(), 50, 1e-12);
+	EXPECT_LT(fs.x(), 0);
+}
+
+TEST(Parameters, RejectedWithTheirNameAndValue)
+{
+	MaterialParameters good;
+	good.kn = good.ks = 5.91e6;
+	good.pbKn = good.pbKs = kBar;
+	good.radiusMultiplier = 0.5;
+	good.tensile = good.cohesion = 297e6;
+	good.frictionAngle           = std::atan(0.47);
+	EXPECT_NO_THROW(checkMaterial(good, "M"));
+	struct Case {
+		const char* name;
+		void (*spoil)(MaterialParameters&);
+	};
+	const Case cases[] = {
+		{ "kn", [](MaterialParameters& m) { m.kn = -1; } },
+		{ "pbKs", [](MaterialParameters& m) { m.pbKs = -1; } },
+		{ "pbRadiusMultiplier", [](MaterialParameters& m) { m.radiusMultiplier = 0; } },
+		{ "pbTensileStrength", [](MaterialParameters& m) { m.tensile = -5; } },
+		{ "pbMomentFactor", [](MaterialParameters& m) { m.momentFactor = 1.5; } },
+		{ "pbFrictionAngle", [](MaterialParameters& m) { m.pbFrictionAngle = pi / 2; } },
+		{ "frictionAngle", [](MaterialParameters& m) { m.frictionAngle = -0.1; } },
+	};
+	for (const Case& c : cases) {
+		MaterialParameters bad = good;
+		c.spoil(bad);
+		try {
+			checkMaterial(bad, "M");
+			ADD_FAILURE() << c.name << " was accepted";
+		} catch (const std::invalid_argument& e) {
+			EXPECT_NE(std::string(e.what()).find(std::string("M.") + c.name + " = "), std::string::npos) << e.what();
+		}
+	}
+}
