@@ -34,17 +34,23 @@ if(YADE_BUILD_DIR)
   target_compile_definitions(yade_geogrid PRIVATE ${YADE_CXX_DEFINES})
   target_compile_options(yade_geogrid PRIVATE ${YADE_CXX_FLAGS})
   # YADE's own libraries first (so that loading this plugin loads what it derives from), then boost.
-  file(GLOB YADE_OWN_LIBS "${YADE_LIB_DIR}/lib/libyade.so" "${YADE_LIB_DIR}/lib/libpkg_common.so" "${YADE_LIB_DIR}/lib/libpkg_dem.so")
+  set(YADE_OWN_LIBS "")
+  foreach(_lib yade pkg_common pkg_dem)
+    if(NOT EXISTS "${YADE_LIB_DIR}/lib${_lib}.so")
+      message(FATAL_ERROR "${YADE_LIB_DIR}/lib${_lib}.so not found: is YADE installed in ${YADE_PREFIX}?")
+    endif()
+    list(APPEND YADE_OWN_LIBS "${YADE_LIB_DIR}/lib${_lib}.so")
+  endforeach()
   target_link_libraries(yade_geogrid PRIVATE ${YADE_OWN_LIBS} ${YADE_LINK_LIBS})
   set_target_properties(yade_geogrid PROPERTIES OUTPUT_NAME yade_geogrid
-                        INSTALL_RPATH "${YADE_LIB_DIR}/lib" BUILD_WITH_INSTALL_RPATH ON)
+                        INSTALL_RPATH "${YADE_LIB_DIR}" BUILD_WITH_INSTALL_RPATH ON)
   # YADE loads every lib*.so under its library directory at start-up.
   install(TARGETS yade_geogrid LIBRARY DESTINATION "${YADE_LIB_DIR}/geogrid")
   install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/py/yade_geogrid DESTINATION "${YADE_LIB_DIR}/py"
           PATTERN "__pycache__" EXCLUDE)
 
   # Integration tests: pytest on YADE's Python, against the installed plugin.
-  set(GEOGRID_TEST_ENV "PYTHONPATH=${YADE_LIB_DIR}/py" "OMP_NUM_THREADS=1" "GEOGRID_YADE=${YADE_EXECUTABLE}"
+  set(GEOGRID_TEST_ENV "PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/py:${YADE_LIB_DIR}/py" "OMP_NUM_THREADS=1" "GEOGRID_YADE=${YADE_EXECUTABLE}"
       "GEOGRID_YADE_SOURCE=${YADE_SOURCE_DIR}")
   add_test(NAME python COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/py)
   set_tests_properties(python PROPERTIES ENVIRONMENT "${GEOGRID_TEST_ENV}" TIMEOUT 1800)

@@ -76,6 +76,14 @@ namespace {
 
 void ParallelBondMat::postLoad(ParallelBondMat&) { pb::checkMaterial(parametersOf(*this), "ParallelBondMat"); }
 
+void ParallelBondMat::setFrictionAngle(Real a)
+{
+	pb::MaterialParameters p = parametersOf(*this);
+	p.frictionAngle          = a;
+	pb::checkMaterial(p, "ParallelBondMat");
+	frictionAngle = a;
+}
+
 void ParallelBondPhys::breakBond(int why)
 {
 	pbState         = why;
@@ -113,9 +121,7 @@ void Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys::go(
 		}
 		return;
 	}
-	// Values are checked here too: attributes inherited from FrictMat do not trigger postLoad.
-	pb::checkMaterial(parametersOf(*m1), "ParallelBondMat(id=" + std::to_string(m1->id) + ")");
-	pb::checkMaterial(parametersOf(*m2), "ParallelBondMat(id=" + std::to_string(m2->id) + ")");
+	// Material values were checked when set (ParallelBondMat::postLoad, setFrictionAngle).
 	auto p                    = shared_ptr<ParallelBondPhys>(new ParallelBondPhys());
 	p->linearKn               = pb::seriesStiffness(m1->kn, m2->kn);
 	p->linearKs               = pb::seriesStiffness(m1->ks, m2->ks);
@@ -159,10 +165,17 @@ bool Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(shared_ptr<IGeom>& ig, shar
 	}
 	const Real dOverlap = overlap - phys->prevOverlap;
 	phys->prevOverlap   = overlap;
+	// Shear increment at the contact point from the actual branch vectors (not ScGeom's
+	// radius-based one, which scales translations by (R1+R2)/distance across a gap).
+	const bool     periodic  = scene->isPeriodic;
+	const Vector3r pos2Shift = periodic ? scene->cell->intrShiftPos(I->cellDist) : Vector3r::Zero();
+	const Vector3r vel2Shift = periodic ? scene->cell->intrShiftVel(I->cellDist) : Vector3r::Zero();
+	const Vector3r dUs       = pb::shearIncrement(
+                s1->vel, s1->angVel, s1->pos, s2->vel + vel2Shift, s2->angVel, s2->pos + pos2Shift, geom->contactPoint, n, dt);
 
 	// Linear part: no tension, Coulomb-capped incremental shear.
 	const Real linearFn = pb::linearNormalForce(phys->linearKn, overlap);
-	if (overlap > 0) pb::updateLinearShear(phys->linearShearForce, geom->shearIncrement(), phys->linearKs, linearFn, phys->tangensOfFrictionAngle);
+	if (overlap > 0) pb::updateLinearShear(phys->linearShearForce, dUs, phys->linearKs, linearFn, phys->tangensOfFrictionAngle);
 	else
 		phys->linearShearForce = Vector3r::Zero();
 
@@ -170,7 +183,7 @@ bool Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(shared_ptr<IGeom>& ig, shar
 	if (phys->isBonded()) {
 		pb::Increments d;
 		d.normal = dOverlap;
-		d.shear  = geom->shearIncrement();
+		d.shear  = dUs;
 		pb::splitRotation((s2->angVel - s1->angVel) * dt, n, d.twist, d.bending);
 		pb::Loads         loads = loadsOf(*phys);
 		const pb::Section sec   = sectionOf(*phys);
@@ -201,8 +214,7 @@ bool Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(shared_ptr<IGeom>& ig, shar
 	phys->normalForce        = (linearFn + phys->pbNormalForce) * n;
 	phys->shearForce         = phys->linearShearForce + phys->pbShearForce;
 	const Vector3r force2    = phys->normalForce + phys->shearForce; // on body 2
-	const Vector3r pos2Shift = scene->isPeriodic ? scene->cell->intrShiftPos(I->cellDist) : Vector3r::Zero();
-	applyForceAtContactPoint(-force2, geom->contactPoint, id1, s1->se3.position, id2, s2->se3.position + pos2Shift);
+	applyForceAtContactPoint(-force2, geom->contactPoint, id1, s1->pos, id2, s2->pos + pos2Shift);
 	if (phys->isBonded()) {
 		const Vector3r moment2 = phys->pbTwistMoment * n + phys->pbBendingMoment;
 		scene->forces.addTorque(id1, -moment2);

@@ -16,8 +16,10 @@ class ParallelBondMat : public FrictMat {
 public:
 	virtual ~ParallelBondMat() = default;
 	void postLoad(ParallelBondMat&);
+	Real getFrictionAngle() const { return frictionAngle; }
+	void setFrictionAngle(Real a);
 	// clang-format off
-	YADE_CLASS_BASE_DOC_ATTRS_CTOR(ParallelBondMat, FrictMat,
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(ParallelBondMat, FrictMat,
 		"Material of the PFC-style linear + parallel-bond contact model (Potyondy & Cundall 2004; strength form of PFC 5's "
 		"linear parallel bond). The linear part uses :yref:`kn<ParallelBondMat.kn>` and :yref:`ks<ParallelBondMat.ks>` "
 		"(per body, combined in series) and friction tan(:yref:`frictionAngle<FrictMat.frictionAngle>`); ``young`` and "
@@ -34,7 +36,9 @@ public:
 		((Real, pbFrictionAngle, 0, Attr::triggerPostLoad, "Bond friction angle φ̄ [rad] in [0, π/2). 0 (default) gives a constant shear strength c̄ (PFC 4 / 2004 form)."))
 		((Real, pbMomentFactor, 1, Attr::triggerPostLoad, "Moment-contribution factor β̄ in [0, 1] of the peak bond stresses [-]. Default 1."))
 		,
-		createIndex();
+		createIndex();,
+		.add_property("frictionAngle", &ParallelBondMat::getFrictionAngle, &ParallelBondMat::setFrictionAngle,
+			"Friction angle of the linear part [rad] in [0, π/2), μ = tan(frictionAngle); checked when set. Default 0.5 (FrictMat's).")
 	);
 	// clang-format on
 	REGISTER_CLASS_INDEX(ParallelBondMat, FrictMat);
@@ -112,7 +116,9 @@ public:
 		"1329-1364; strength form of PFC 5, with c̄ + σ tan φ̄ shear strength). Linear part: F_n = k_n·max(overlap, 0), "
 		"incremental shear δF_s = −k_s δU_s capped by μF_n, no tension. Bond part (while pbState = 3), incrementally: "
 		"ΔF̄n = k̄nĀΔUn, ΔF̄s = −k̄sĀΔUs, ΔM̄t = −k̄sJ̄Δθt, ΔM̄b = −k̄nĪΔθb with Δθ = (ω2 − ω1)Δt; the stored shear force and "
-		"bending moment are carried with the contact frame by exact rotations (objective under rigid-body motion). Failure: "
+		"bending moment are carried with the contact frame by exact rotations (objective under rigid-body motion). ΔUs is the "
+		"relative tangential displacement at the contact point from the bodies' velocities, spins and actual branch vectors "
+		"(PFC's definition; Ig2's avoidGranularRatcheting does not apply), exact across a gap. Failure: "
 		"tension when σ̄ ≥ σ̄c, else shear when τ̄ ≥ c̄ + (F̄n/Ā) tan φ̄; the bond's loads and stiffness then vanish and the "
 		"contact goes on as the linear part. An unbonded interaction is erased when the surfaces separate, a bonded one never. "
 		"Use with Ig2_Sphere_Sphere_ScGeom6D, Ig2_Box_Sphere_ScGeom6D or Ig2_Facet_Sphere_ScGeom6D.",

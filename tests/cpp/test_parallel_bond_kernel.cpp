@@ -265,3 +265,20 @@ TEST(Parameters, RejectedWithTheirNameAndValue)
 		}
 	}
 }
+
+TEST(Kinematics, ShearIncrementExactForTranslationZeroForRigidRotation)
+{
+	// Two spheres 2.1 mm apart (a 0.1 mm gap), contact point in the middle of the gap.
+	const Vec3   x1(0, 0, 0), x2(2.1e-3, 0, 0), c(1.05e-3, 0, 0), n(1, 0, 0);
+	const double dt = 1e-6;
+	// Translation of body 2 across the normal: the whole displacement is shear.
+	Vec3 du = shearIncrement(Vec3::Zero(), Vec3::Zero(), x1, Vec3(0, 0.3, 0.4), Vec3::Zero(), x2, c, n, dt);
+	EXPECT_NEAR((du - Vec3(0, 0.3e-6, 0.4e-6)).norm(), 0, 1e-20);
+	// Rigid rotation about an arbitrary point: v = w x (x - p) for both bodies, same spin.
+	const Vec3 w(1.0, -2.0, 3.0), p(0.4e-3, 0.2e-3, -0.7e-3);
+	du = shearIncrement(w.cross(x1 - p), w, x1, w.cross(x2 - p), w, x2, c, n, dt);
+	EXPECT_NEAR(du.norm(), 0, 1e-20);
+	// Spin of body 2 alone about z slides its surface point at c by -w x (x2 - c) dt.
+	du = shearIncrement(Vec3::Zero(), Vec3::Zero(), x1, Vec3::Zero(), Vec3(0, 0, 2.0), x2, c, n, dt);
+	EXPECT_NEAR(du.y(), -2.0 * 1.05e-3 * dt, 1e-20);
+}

@@ -8,6 +8,8 @@
 // surfaces interpenetrate and its increase is a compressive normal displacement.
 #pragma once
 
+#include "Checks.hpp"
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
@@ -33,10 +35,9 @@ namespace pbond {
 
 	inline Section section(double radiusMultiplier, double radius1, double radius2)
 	{
-		if (!(radiusMultiplier > 0)) throw std::invalid_argument("parallel bond: radius multiplier must be > 0, got " + std::to_string(radiusMultiplier));
-		if (!(radius1 > 0 && radius2 > 0))
-			throw std::invalid_argument(
-			        "parallel bond: particle radii must be > 0, got " + std::to_string(radius1) + " and " + std::to_string(radius2));
+		if (!(radiusMultiplier > 0)) rejectValue("parallel bond", "radiusMultiplier", radiusMultiplier, "a value > 0");
+		if (!(radius1 > 0)) rejectValue("parallel bond", "radius1", radius1, "a particle radius > 0 [m]");
+		if (!(radius2 > 0)) rejectValue("parallel bond", "radius2", radius2, "a particle radius > 0 [m]");
 		Section s;
 		s.radius  = radiusMultiplier * std::min(radius1, radius2);
 		s.area    = pi * s.radius * s.radius;
@@ -72,6 +73,18 @@ namespace pbond {
 		double twist   = 0;            // rotation about n [rad]
 		Vec3   bending = Vec3::Zero(); // rotation about tangent axes [rad]
 	};
+
+	// Tangential relative displacement of body 2 with respect to body 1 at the contact point c
+	// over a step dt (PFC's definition: the velocity of each body's material point at c, from
+	// its centre velocity v, spin w and branch vector c - x, projected on the contact plane).
+	// Exact for any translation, and zero for any rigid rotation of the pair, with or without
+	// a gap between the surfaces.
+	inline Vec3 shearIncrement(
+	        const Vec3& v1, const Vec3& w1, const Vec3& x1, const Vec3& v2, const Vec3& w2, const Vec3& x2, const Vec3& c, const Vec3& n, double dt)
+	{
+		const Vec3 rel = (v2 + w2.cross(c - x2)) - (v1 + w1.cross(c - x1));
+		return (rel - n.dot(rel) * n) * dt;
+	}
 
 	// Split a relative rotation vector dtheta = (w2 - w1) dt into twist (about n) and bending.
 	inline void splitRotation(const Vec3& relativeRotation, const Vec3& normal, double& twist, Vec3& bending)
@@ -159,9 +172,7 @@ namespace pbond {
 	// Throws std::invalid_argument naming the first bad value and what was expected.
 	inline void checkMaterial(const MaterialParameters& m, const std::string& who)
 	{
-		auto fail = [&](const std::string& name, double v, const std::string& expected) {
-			throw std::invalid_argument(who + "." + name + " = " + std::to_string(v) + " is invalid: expected " + expected);
-		};
+		auto fail = [&](const std::string& name, double v, const std::string& expected) { rejectValue(who, name, v, expected); };
 		auto nonNegative = [&](const std::string& name, double v) {
 			if (!(v >= 0)) fail(name, v, "a value >= 0");
 		};

@@ -1,0 +1,48 @@
+// Constant-normal-stress servo for a loading plate (e.g. the top plate of a direct shear box).
+#pragma once
+
+#include <core/PartialEngine.hpp>
+
+#include <limits>
+
+namespace yade {
+
+class NormalStressServo : public PartialEngine {
+public:
+	virtual ~NormalStressServo() = default;
+	void action() override;
+	void postLoad(NormalStressServo&);
+
+private:
+	void checkPlate();
+	Real plateForceAlongPush(); // force the sample exerts on the plate, against the push [N]
+	Real sumContactStiffness();
+
+public:
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS(NormalStressServo, PartialEngine,
+		"Holds a constant normal stress on a loading plate made of the bodies :yref:`ids<PartialEngine.ids>` by setting their "
+		"velocity every step with the servo form of PFC: v = G (σ_target − σ_measured), G = α·A / (Σkn·Δt), where Σkn is the "
+		"sum of the normal stiffnesses of the plate's current contacts (any law whose physics is a NormPhys), refreshed every "
+		":yref:`stiffnessInterval<NormalStressServo.stiffnessInterval>` steps, and α = :yref:`gain<NormalStressServo.gain>`. "
+		"The speed is capped by :yref:`maxVelocity<NormalStressServo.maxVelocity>`; with no contact the plate approaches at the "
+		"cap. Place it after InteractionLoop and before NewtonIntegrator. The plate bodies must have their translations "
+		"blocked (blockedDOFs containing 'xyz'): the servo prescribes their velocity. Stresses are compression-positive.",
+		((Real, targetStress, std::numeric_limits<Real>::quiet_NaN(), Attr::triggerPostLoad, "Target normal stress σ_target [Pa], > 0 (compression). Required."))
+		((Real, area, std::numeric_limits<Real>::quiet_NaN(), Attr::triggerPostLoad, "Area A over which the plate force is averaged [m²], > 0. Required."))
+		((Vector3r, axis, Vector3r(0, 0, -1), Attr::triggerPostLoad, "Direction in which the plate pushes on the sample (normalised when set) [-]. Default (0, 0, −1): plate above the sample, pressing down."))
+		((Real, gain, 0.5, Attr::triggerPostLoad, "Gain factor α in (0, 1] [-]: the fraction of the stress error corrected per step in the quasi-static limit. Default 0.5."))
+		((Real, maxVelocity, 0.01, Attr::triggerPostLoad, "Cap of the plate speed [m/s]. Default 0.01 m/s."))
+		((int, stiffnessInterval, 10, Attr::triggerPostLoad, "Steps between updates of Σkn [-] (≥ 1). Default 10."))
+		((Real, measuredStress, 0, Attr::readonly, "Normal stress the sample exerts on the plate in the last step [Pa], compression positive."))
+		((Real, contactStiffness, 0, Attr::readonly, "Σkn of the plate's contacts at the last update [N/m]."))
+		((Real, velocity, 0, Attr::readonly, "Plate speed set in the last step along :yref:`axis<NormalStressServo.axis>` [m/s] (positive: towards the sample)."))
+		((Real, displacement, 0, Attr::readonly, "Plate displacement since the servo's first step along :yref:`axis<NormalStressServo.axis>` [m] (positive: towards the sample, i.e. compression; negative: the sample dilates)."))
+		((Vector3r, startPosition, Vector3r(std::numeric_limits<Real>::quiet_NaN(), 0, 0), Attr::readonly, "Position of the first plate body at the servo's first step [m]."))
+		((long, stiffnessIter, -1, (Attr::readonly | Attr::noSave), "Iteration of the last Σkn update."))
+	);
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(NormalStressServo);
+
+} // namespace yade

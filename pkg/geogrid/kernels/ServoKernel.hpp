@@ -1,0 +1,50 @@
+// Numerical servo-control of a loading plate at constant normal stress (the form used by
+// PFC's wall servo, Itasca PFC3D manual, "servo-control of walls"): the plate velocity is
+//   v = G (sigma_target - sigma_measured),   G = alpha A / (sum_kn dt),
+// so that the stress changes by at most alpha (sigma_target - sigma_measured) per step
+// (sum_kn v dt / A): 0 < alpha < 1 approaches the target without overshoot in the
+// quasi-static limit. Pure maths, no YADE.
+#pragma once
+
+#include "Checks.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace geogrid {
+namespace servo {
+
+	// Servo gain G [m/(s Pa)] for gain factor alpha [-], plate area [m^2], the sum of the
+	// normal stiffnesses of the plate's contacts [N/m] and the time step [s].
+	inline double gain(double alpha, double area, double sumKn, double dt) { return alpha * area / (sumKn * dt); }
+
+	// Plate speed along its pushing direction [m/s] (positive: towards the sample), capped to
+	// [-maxVelocity, maxVelocity]. Without any contact stiffness the plate approaches at the cap.
+	inline double plateSpeed(double measuredStress, double targetStress, double alpha, double area, double sumKn, double dt, double maxVelocity)
+	{
+		if (!(sumKn > 0)) return maxVelocity;
+		const double v = gain(alpha, area, sumKn, dt) * (targetStress - measuredStress);
+		return std::max(-maxVelocity, std::min(maxVelocity, v));
+	}
+
+	struct Settings {
+		double targetStress = 0; // [Pa], compression positive
+		double area         = 0; // [m^2]
+		double alpha        = 0; // [-]
+		double maxVelocity  = 0; // [m/s]
+	};
+
+	// Throws std::invalid_argument naming the first bad value and what was expected.
+	inline void checkSettings(const Settings& s, const std::string& who)
+	{
+		auto fail = [&](const std::string& name, double v, const std::string& expected) { rejectValue(who, name, v, expected); };
+		if (!(s.targetStress > 0) || std::isinf(s.targetStress)) fail("targetStress", s.targetStress, "a finite stress > 0 [Pa] (compression positive)");
+		if (!(s.area > 0) || std::isinf(s.area)) fail("area", s.area, "a finite area > 0 [m^2]");
+		if (!(s.alpha > 0 && s.alpha <= 1)) fail("gain", s.alpha, "a gain factor in (0, 1]");
+		if (!(s.maxVelocity > 0) || std::isinf(s.maxVelocity)) fail("maxVelocity", s.maxVelocity, "a finite speed > 0 [m/s]");
+	}
+
+} // namespace servo
+} // namespace geogrid

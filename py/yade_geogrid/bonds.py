@@ -1,0 +1,67 @@
+"""Engines and helpers for assemblies of spheres joined by parallel bonds."""
+from yade import O
+from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, ForceResetter, Ig2_Box_Sphere_ScGeom6D,
+                          Ig2_Sphere_Sphere_ScGeom6D, InsertionSortCollider, InteractionLoop,
+                          Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys,
+                          Law2_ScGeom6D_ParallelBondPhys_ParallelBond, NewtonIntegrator)
+
+
+def engines(damping=0.0, gravity=(0, 0, 0), extra=()):
+    """The engine list of a scene using the parallel-bond law.
+
+    damping   NewtonIntegrator's local (non-viscous) damping [-]; 0 for dynamics
+    gravity   [m/s^2]
+    extra     engines inserted between the interaction loop and the integrator
+    Geometry, physics and law functors are labelled ``ig2ss``, ``ip2pb``, ``law2pb``; the
+    sphere bounding functor ``bo1s``.
+    """
+    return [
+        ForceResetter(),
+        InsertionSortCollider([Bo1_Sphere_Aabb(label="bo1s"), Bo1_Box_Aabb()]),
+        InteractionLoop(
+            [Ig2_Sphere_Sphere_ScGeom6D(label="ig2ss"), Ig2_Box_Sphere_ScGeom6D()],
+            [Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys(label="ip2pb")],
+            [Law2_ScGeom6D_ParallelBondPhys_ParallelBond(label="law2pb")]),
+        *extra,
+        NewtonIntegrator(damping=damping, gravity=gravity, label="newton"),
+    ]
+
+
+def bond_all(gap_factor=1.001):
+    """Bond every pair of bondable spheres that touch or lie within a gap.
+
+    gap_factor  interaction-detection factor (>= 1) of the sphere-sphere geometry: spheres
+                whose centres are closer than gap_factor * (R1 + R2) are bonded. The default
+                1.001 bonds spheres that touch (exactly touching spheres have no overlap, and
+                YADE creates no contact for them with a factor of 1).
+    Runs one step with Ip2's ``setBondsNow``; detection factors are restored afterwards, and
+    the bonded interactions persist since a bonded interaction is never erased.
+    Returns the number of bonded interactions in the scene.
+    """
+    if not gap_factor >= 1.0:
+        raise ValueError(f"gap_factor = {gap_factor} is invalid: expected a value >= 1")
+    ig2, bo1, ip2 = _labelled("ig2ss"), _labelled("bo1s"), _labelled("ip2pb")
+    old = (ig2.interactionDetectionFactor, bo1.aabbEnlargeFactor)
+    ig2.interactionDetectionFactor = gap_factor
+    bo1.aabbEnlargeFactor = gap_factor
+    ip2.setBondsNow = True
+    O.step()
+    ig2.interactionDetectionFactor, bo1.aabbEnlargeFactor = old
+    return count_bonds()
+
+
+def count_bonds():
+    """Number of intact parallel bonds in the scene."""
+    return sum(1 for i in O.interactions if i.isReal and getattr(i.phys, "pbState", 0) == 3)
+
+
+def _labelled(label):
+    for e in O.engines:
+        if getattr(e, "label", "") == label:
+            return e
+        for attr in ("geomDispatcher", "physDispatcher", "lawDispatcher", "boundDispatcher"):
+            d = getattr(e, attr, None)
+            for f in (getattr(d, "functors", None) or []):
+                if f.label == label:
+                    return f
+    raise LookupError(f"no engine or functor labelled '{label}' in O.engines; build them with bonds.engines()")

@@ -1,0 +1,63 @@
+// Unit tests of the constant-normal-stress servo against its closed-form behaviour.
+#include "ServoKernel.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace geogrid::servo;
+
+TEST(Servo, GainAndSign)
+{
+	const double A = 0.09, k = 3.25e9, dt = 1e-7;
+	EXPECT_NEAR(gain(0.5, A, k, dt), 0.5 * A / (k * dt), 1e-15);
+	// Below target: move towards the sample; above: back off.
+	EXPECT_GT(plateSpeed(1e3, 2e3, 0.5, A, k, dt, 1.0), 0);
+	EXPECT_LT(plateSpeed(3e3, 2e3, 0.5, A, k, dt, 1.0), 0);
+	EXPECT_EQ(plateSpeed(2e3, 2e3, 0.5, A, k, dt, 1.0), 0);
+}
+
+TEST(Servo, CappedAndApproachesWithoutContact)
+{
+	EXPECT_EQ(plateSpeed(0, 2e4, 0.5, 0.09, 0.0, 1e-7, 0.1), 0.1);
+	EXPECT_EQ(plateSpeed(0, 2e4, 0.5, 0.09, 1.0, 1e-7, 0.1), 0.1);
+	EXPECT_EQ(plateSpeed(1e9, 2e4, 0.5, 0.09, 1.0, 1e-7, 0.1), -0.1);
+}
+
+TEST(Servo, QuasiStaticSpringConvergesGeometricallyWithoutOvershoot)
+{
+	// Plate on a linear spring of stiffness k over area A: sigma = k u / A. Each step the
+	// error shrinks by the factor (1 - alpha) exactly, so it never changes sign for alpha < 1.
+	const double A = 0.09, k = 1e8, dt = 1e-6, target = 2e4, alpha = 0.3;
+	double       u = 0, err0 = target;
+	for (int i = 1; i <= 40; ++i) {
+		const double sigma = k * u / A;
+		u += plateSpeed(sigma, target, alpha, A, k, dt, 1e9) * dt;
+		const double err = target - k * u / A;
+		EXPECT_NEAR(err, err0 * std::pow(1 - alpha, i), 1e-9 * target);
+		EXPECT_GE(err, 0);
+	}
+}
+
+TEST(Servo, BadSettingsNamed)
+{
+	Settings ok { 2e4, 0.09, 0.5, 0.1 };
+	EXPECT_NO_THROW(checkSettings(ok, "S"));
+	Settings s = ok;
+	s.targetStress = -6.7e3;
+	EXPECT_THROW(checkSettings(s, "S"), std::invalid_argument);
+	try {
+		checkSettings(s, "S");
+	} catch (const std::invalid_argument& e) {
+		EXPECT_NE(std::string(e.what()).find("S.targetStress = -6700"), std::string::npos) << e.what();
+	}
+	s      = ok;
+	s.area = 0;
+	EXPECT_THROW(checkSettings(s, "S"), std::invalid_argument);
+	s       = ok;
+	s.alpha = 1.5;
+	EXPECT_THROW(checkSettings(s, "S"), std::invalid_argument);
+	s             = ok;
+	s.maxVelocity = 0;
+	EXPECT_THROW(checkSettings(s, "S"), std::invalid_argument);
+}
