@@ -53,7 +53,7 @@ def build(kind):
         b.state.vel = tuple(rng.uniform(-1e-3, 1e-3) for _ in range(3))
         b.state.angVel = tuple(rng.uniform(-1, 1) for _ in range(3))
     O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=1.01)]),
-                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=1.01)], [ip2], [law]),
+                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=1.01, updateRotations=False)], [ip2], [law]),
                  NewtonIntegrator(damping=0.0)]
     O.dt = 1e-7
     O.step()

@@ -27,15 +27,6 @@ namespace {
 		return p;
 	}
 
-	pb::Section sectionOf(const ParallelBondPhys& p)
-	{
-		pb::Section s;
-		s.radius  = p.pbRadius;
-		s.area    = p.pbArea;
-		s.inertia = 0.25 * pb::pi * std::pow(p.pbRadius, 4);
-		s.polar   = 2 * s.inertia;
-		return s;
-	}
 
 	pb::Loads loadsOf(const ParallelBondPhys& p)
 	{
@@ -105,6 +96,7 @@ void Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys::go(
 		bondingIter = -1;
 		setBondsNow = false;
 	}
+	if (interaction->phys && !setBondsNow) return; // the common case, every step for every contact
 	const ParallelBondMat* m1   = YADE_CAST<ParallelBondMat*>(b1.get());
 	const ParallelBondMat* m2   = YADE_CAST<ParallelBondMat*>(b2.get());
 	const ScGeom6D*        geom = dynamic_cast<ScGeom6D*>(interaction->geom.get());
@@ -148,20 +140,14 @@ bool Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(shared_ptr<IGeom>& ig, shar
 	if (!phys->isBonded() && overlap < 0) return false; // separated, nothing holds it: erase
 
 	// Carry stored tangent quantities with the contact frame (rotation of the normal + mean spin about it).
-	const Real twistAngle = 0.5 * dt * n.dot(s1->angVel + s2->angVel);
-	if (phys->frameNormal != n) {
-		phys->linearShearForce = pb::carryWithFrame(phys->linearShearForce, phys->frameNormal, n, twistAngle);
+	const pb::FrameRotation carry(phys->frameNormal, n, 0.5 * dt * n.dot(s1->angVel + s2->angVel));
+	if (!carry.identity()) {
+		if (phys->linearShearForce != Vector3r::Zero()) phys->linearShearForce = carry(phys->linearShearForce);
 		if (phys->isBonded()) {
-			phys->pbShearForce    = pb::carryWithFrame(phys->pbShearForce, phys->frameNormal, n, twistAngle);
-			phys->pbBendingMoment = pb::carryWithFrame(phys->pbBendingMoment, phys->frameNormal, n, twistAngle);
+			phys->pbShearForce    = carry(phys->pbShearForce);
+			phys->pbBendingMoment = carry(phys->pbBendingMoment);
 		}
 		phys->frameNormal = n;
-	} else if (twistAngle != 0) {
-		phys->linearShearForce = pb::carryWithFrame(phys->linearShearForce, n, n, twistAngle);
-		if (phys->isBonded()) {
-			phys->pbShearForce    = pb::carryWithFrame(phys->pbShearForce, n, n, twistAngle);
-			phys->pbBendingMoment = pb::carryWithFrame(phys->pbBendingMoment, n, n, twistAngle);
-		}
 	}
 	const Real dOverlap = overlap - phys->prevOverlap;
 	phys->prevOverlap   = overlap;
@@ -186,13 +172,13 @@ bool Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(shared_ptr<IGeom>& ig, shar
 		d.shear  = dUs;
 		pb::splitRotation((s2->angVel - s1->angVel) * dt, n, d.twist, d.bending);
 		pb::Loads         loads = loadsOf(*phys);
-		const pb::Section sec   = sectionOf(*phys);
+		const pb::Section sec   = pb::sectionFromRadius(phys->pbRadius);
 		pb::addIncrements(loads, d, sec, pb::Stiffness { phys->pbKn, phys->pbKs });
 		const pb::Strength strength { phys->pbTensileStrength, phys->pbCohesion, phys->pbFrictionAngle, phys->pbMomentFactor };
 		const pb::PeakStresses peak = pb::peakStresses(loads, sec, strength.momentFactor);
 		phys->pbSigmaMax            = peak.sigma;
 		phys->pbTauMax              = peak.tau;
-		const pb::Failure f         = pb::checkFailure(loads, sec, strength);
+		const pb::Failure f         = pb::checkFailure(peak, loads, sec, strength);
 		if (f == pb::Failure::none) {
 			phys->pbNormalForce   = loads.normalForce;
 			phys->pbShearForce    = loads.shearForce;
@@ -211,15 +197,23 @@ bool Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(shared_ptr<IGeom>& ig, shar
 		}
 	}
 
-	phys->normalForce        = (linearFn + phys->pbNormalForce) * n;
-	phys->shearForce         = phys->linearShearForce + phys->pbShearForce;
-	const Vector3r force2    = phys->normalForce + phys->shearForce; // on body 2
-	applyForceAtContactPoint(-force2, geom->contactPoint, id1, s1->pos, id2, s2->pos + pos2Shift);
+	phys->normalForce     = (linearFn + phys->pbNormalForce) * n;
+	phys->shearForce      = phys->linearShearForce + phys->pbShearForce;
+	const Vector3r force2 = phys->normalForce + phys->shearForce; // on body 2
+	// Torques: the force acts at the contact point; the bond moment acts on body 2 and its
+	// opposite on body 1. One addTorque per body.
+	const Vector3r& c       = geom->contactPoint;
+	Vector3r        torque2 = (c - (s2->pos + pos2Shift)).cross(force2);
+	Vector3r        torque1 = (c - s1->pos).cross(-force2);
 	if (phys->isBonded()) {
 		const Vector3r moment2 = phys->pbTwistMoment * n + phys->pbBendingMoment;
-		scene->forces.addTorque(id1, -moment2);
-		scene->forces.addTorque(id2, moment2);
+		torque2 += moment2;
+		torque1 -= moment2;
 	}
+	scene->forces.addForce(id1, -force2);
+	scene->forces.addForce(id2, force2);
+	scene->forces.addTorque(id1, torque1);
+	scene->forces.addTorque(id2, torque2);
 	return true;
 }
 

@@ -82,7 +82,8 @@ TEST(Frame, CarryPreservesLengthAndFollowsRigidRotation)
 	const double step  = (pi / 2) / steps;
 	Vec3         n = n0, fs = fs0, mb = mb0;
 	for (int i = 0; i < steps; ++i) {
-		const Vec3 nNew = Eigen::AngleAxisd(step, Vec3::UnitY()) * n;
+		// normalised each step, as YADE's geometry functors do: (x2 - x1) / |x2 - x1|
+		const Vec3 nNew = (Eigen::AngleAxisd(step, Vec3::UnitY()) * n).normalized();
 		fs              = carryWithFrame(fs, n, nNew, 0.0);
 		mb              = carryWithFrame(mb, n, nNew, 0.0);
 		n               = nNew;
@@ -281,4 +282,14 @@ TEST(Kinematics, ShearIncrementExactForTranslationZeroForRigidRotation)
 	// Spin of body 2 alone about z slides its surface point at c by -w x (x2 - c) dt.
 	du = shearIncrement(Vec3::Zero(), Vec3::Zero(), x1, Vec3::Zero(), Vec3(0, 0, 2.0), x2, c, n, dt);
 	EXPECT_NEAR(du.y(), -2.0 * 1.05e-3 * dt, 1e-20);
+}
+
+TEST(Frame, SinCosMatchesLibmEverywhere)
+{
+	for (double t : { 0.0, 1e-12, 1e-6, 3e-4, 0.00999, 0.01, 0.5, -0.007, -2.0 }) {
+		double s, c;
+		sinCos(t, s, c);
+		EXPECT_NEAR(s, std::sin(t), 2e-16 * std::max(1e-300, std::abs(std::sin(t))) + 1e-300) << t;
+		EXPECT_NEAR(c, std::cos(t), 2.3e-16) << t;
+	}
 }

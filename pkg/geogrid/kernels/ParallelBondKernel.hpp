@@ -33,17 +33,23 @@ namespace pbond {
 		double polar   = 0;
 	};
 
+	// Section from the bond radius alone [m] (I = A R^2 / 4, J = 2 I).
+	inline Section sectionFromRadius(double radius)
+	{
+		Section s;
+		s.radius  = radius;
+		s.area    = pi * radius * radius;
+		s.inertia = 0.25 * s.area * radius * radius;
+		s.polar   = 2 * s.inertia;
+		return s;
+	}
+
 	inline Section section(double radiusMultiplier, double radius1, double radius2)
 	{
 		if (!(radiusMultiplier > 0)) rejectValue("parallel bond", "radiusMultiplier", radiusMultiplier, "a value > 0");
 		if (!(radius1 > 0)) rejectValue("parallel bond", "radius1", radius1, "a particle radius > 0 [m]");
 		if (!(radius2 > 0)) rejectValue("parallel bond", "radius2", radius2, "a particle radius > 0 [m]");
-		Section s;
-		s.radius  = radiusMultiplier * std::min(radius1, radius2);
-		s.area    = pi * s.radius * s.radius;
-		s.inertia = 0.25 * pi * std::pow(s.radius, 4);
-		s.polar   = 2 * s.inertia;
-		return s;
+		return sectionFromRadius(radiusMultiplier * std::min(radius1, radius2));
 	}
 
 	// Bond stiffness per unit area [Pa/m] and strength parameters.
@@ -93,16 +99,62 @@ namespace pbond {
 		bending = relativeRotation - twist * normal;
 	}
 
-	// Carry a tangent vector with the contact frame: the smallest rotation that takes oldNormal to
-	// newNormal, followed by a rotation of twistAngle [rad] about newNormal. Both rotations are
-	// exact (Rodrigues), so the vector's length is preserved to rounding for any step size; the
-	// result is also projected on the new tangent plane to remove rounding drift.
+	// Rotation that carries tangent vectors with the contact frame from one step to the next:
+	// the smallest rotation that takes oldNormal to newNormal, followed by a rotation of
+	// twistAngle [rad] about newNormal. Both are exact rotations (Rodrigues' formula, without
+	// normalising the axis: v' = c v + k x v + k (k.v) / (1 + c), k = n0 x n1, c = n0.n1), so
+	// lengths are preserved to rounding for any step; the result is projected on the new
+	// tangent plane to remove rounding drift. Built once per contact and step, applied to
+	// every stored tangent vector.
+	// sin and cos of an angle [rad]; below 0.01 rad (the per-step spin of any quasi-static
+	// contact) by their Taylor series to the 7th / 6th power, whose truncation error
+	// (< 2e-18) is below double rounding, which avoids two libm calls per contact and step.
+	inline void sinCos(double t, double& s, double& c)
+	{
+		if (std::abs(t) < 0.01) {
+			const double t2 = t * t;
+			s               = t * (1 - t2 / 6 * (1 - t2 / 20 * (1 - t2 / 42)));
+			c               = 1 - t2 / 2 * (1 - t2 / 12 * (1 - t2 / 30));
+		} else {
+			s = std::sin(t);
+			c = std::cos(t);
+		}
+	}
+
+	struct FrameRotation {
+		Vec3   k = Vec3::Zero(), n = Vec3::Zero();
+		double c = 1, inv1pc = 0.5, cosT = 1, sinT = 0;
+		bool   swing = false, twist = false;
+
+		FrameRotation(const Vec3& oldNormal, const Vec3& newNormal, double twistAngle)
+		        : n(newNormal)
+		{
+			if (oldNormal != newNormal) {
+				k      = oldNormal.cross(newNormal);
+				c      = oldNormal.dot(newNormal);
+				inv1pc = 1 / (1 + c);
+				swing  = true;
+			}
+			if (twistAngle != 0) {
+				sinCos(twistAngle, sinT, cosT);
+				twist = true;
+			}
+		}
+		bool identity() const { return !swing && !twist; }
+		Vec3 operator()(const Vec3& v) const
+		{
+			Vec3 r = v;
+			if (swing) r = c * r + k.cross(r) + k * (k.dot(r) * inv1pc);
+			// r is tangent to n here (to rounding), so the (1 - cos) n (n.r) term of the
+			// twist vanishes; the projection below removes what rounding leaves.
+			if (twist) r = cosT * r + sinT * n.cross(r);
+			return r - n.dot(r) * n;
+		}
+	};
+
 	inline Vec3 carryWithFrame(const Vec3& v, const Vec3& oldNormal, const Vec3& newNormal, double twistAngle)
 	{
-		Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors(oldNormal, newNormal);
-		Vec3               r = q * v;
-		if (twistAngle != 0) r = Eigen::AngleAxisd(twistAngle, newNormal) * r;
-		return r - newNormal.dot(r) * newNormal;
+		return FrameRotation(oldNormal, newNormal, twistAngle)(v);
 	}
 
 	// Incremental elastic update (PFC's force-displacement law of the parallel bond):
@@ -123,9 +175,11 @@ namespace pbond {
 	};
 	inline PeakStresses peakStresses(const Loads& l, const Section& s, double momentFactor)
 	{
+		// R / I = 4 / (A R) and R / J = 2 / (A R): two divisions instead of six.
+		const double invA = 1 / s.area, invAR = invA / s.radius;
 		PeakStresses p;
-		p.sigma = -l.normalForce / s.area + momentFactor * l.bendingMoment.norm() * s.radius / s.inertia;
-		p.tau   = l.shearForce.norm() / s.area + momentFactor * std::abs(l.twistMoment) * s.radius / s.polar;
+		p.sigma = -l.normalForce * invA + momentFactor * l.bendingMoment.norm() * 4 * invAR;
+		p.tau   = l.shearForce.norm() * invA + momentFactor * std::abs(l.twistMoment) * 2 * invAR;
 		return p;
 	}
 
@@ -141,12 +195,15 @@ namespace pbond {
 
 	// Tension is checked first (as PFC does): sigma >= sigma_c breaks in tension, else
 	// tau >= shear strength breaks in shear.
-	inline Failure checkFailure(const Loads& l, const Section& s, const Strength& st)
+	inline Failure checkFailure(const PeakStresses& p, const Loads& l, const Section& s, const Strength& st)
 	{
-		const PeakStresses p = peakStresses(l, s, st.momentFactor);
 		if (p.sigma >= st.tensile) return Failure::tension;
 		if (p.tau >= shearStrength(st, l.normalForce / s.area)) return Failure::shear;
 		return Failure::none;
+	}
+	inline Failure checkFailure(const Loads& l, const Section& s, const Strength& st)
+	{
+		return checkFailure(peakStresses(l, s, st.momentFactor), l, s, st);
 	}
 
 	// Elastic strain energy stored in the bond [J].
