@@ -25,6 +25,8 @@ void NormalStressServo::postLoad(NormalStressServo&)
 	if (std::isnan(s.area)) s.area = 1;
 	geogrid::servo::checkSettings(s, "NormalStressServo");
 	if (stiffnessInterval < 1) geogrid::rejectValue("NormalStressServo", "stiffnessInterval", stiffnessInterval, "an integer >= 1");
+	if (!(integralSteps >= 0)) geogrid::rejectValue("NormalStressServo", "integralSteps", integralSteps, "a value >= 0 (0: no integral part)");
+	if (!(stiffnessMemory >= 1)) geogrid::rejectValue("NormalStressServo", "stiffnessMemory", stiffnessMemory, "a value >= 1");
 	if (!(axis.norm() > 0)) geogrid::rejectValue("NormalStressServo", "axis.norm()", axis.norm(), "a non-zero direction");
 	axis.normalize();
 }
@@ -74,10 +76,10 @@ void NormalStressServo::action()
 	scene->forces.sync();
 	measuredStress = plateForceAlongPush() / area;
 	if (stiffnessIter < 0 || scene->iter - stiffnessIter >= stiffnessInterval) {
-		contactStiffness = sumContactStiffness();
+		contactStiffness = geogrid::servo::smoothedStiffness(contactStiffness, sumContactStiffness(), stiffnessMemory);
 		stiffnessIter    = scene->iter;
 	}
-	velocity = geogrid::servo::plateSpeed(measuredStress, targetStress, gain, area, contactStiffness, scene->dt, maxVelocity);
+	velocity = geogrid::servo::plateSpeedPI(measuredStress, targetStress, gain, area, contactStiffness, scene->dt, maxVelocity, integralSteps, errorSum);
 	for (int id : ids)
 		Body::byId(id, scene)->state->vel = velocity * axis;
 	displacement = (Body::byId(ids[0], scene)->state->pos - startPosition).dot(axis);

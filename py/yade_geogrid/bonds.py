@@ -40,7 +40,7 @@ def bond_all(gap_factor=1.001):
     """
     if not gap_factor >= 1.0:
         raise ValueError(f"gap_factor = {gap_factor} is invalid: expected a value >= 1")
-    ig2, bo1, ip2 = _labelled("ig2ss"), _labelled("bo1s"), _labelled("ip2pb")
+    ig2, bo1, ip2 = labelled("ig2ss"), labelled("bo1s"), labelled("ip2pb")
     old = (ig2.interactionDetectionFactor, bo1.aabbEnlargeFactor)
     ig2.interactionDetectionFactor = gap_factor
     bo1.aabbEnlargeFactor = gap_factor
@@ -55,7 +55,7 @@ def count_bonds():
     return sum(1 for i in O.interactions if i.isReal and getattr(i.phys, "pbState", 0) == 3)
 
 
-def _labelled(label):
+def labelled(label):
     for e in O.engines:
         if getattr(e, "label", "") == label:
             return e

@@ -61,3 +61,43 @@ TEST(Servo, BadSettingsNamed)
 	s.maxVelocity = 0;
 	EXPECT_THROW(checkSettings(s, "S"), std::invalid_argument);
 }
+
+TEST(Servo, StiffnessEstimateRisesAtOnceAndDecaysAsRunningMean)
+{
+	EXPECT_EQ(smoothedStiffness(0, 5e8, 20), 5e8);     // first contact
+	EXPECT_EQ(smoothedStiffness(1e8, 5e8, 20), 5e8);   // stiffer: at once
+	EXPECT_DOUBLE_EQ(smoothedStiffness(5e8, 1e8, 20), 5e8 - 4e8 / 20);
+	EXPECT_EQ(smoothedStiffness(5e8, 1e8, 1), 1e8);    // memory 1: instantaneous
+	double k = 5e8;                                     // decays geometrically towards the new value
+	for (int i = 0; i < 20; ++i)
+		k = smoothedStiffness(k, 1e8, 20);
+	EXPECT_NEAR(k - 1e8, 4e8 * std::pow(1 - 1.0 / 20, 20), 1e-3);
+}
+
+TEST(Servo, IntegralPartRemovesTheLagUnderSteadyDrift)
+{
+	// Plate on a spring whose far end recedes at a constant rate (a dilating sample): the
+	// proportional servo settles at the lag e = rate / G; with the integral part e -> 0.
+	const double A = 0.09, k = 1e8, dt = 1e-6, target = 2e4, alpha = 0.5, rate = 1e-3;
+	const double G = gain(alpha, A, k, dt);
+	auto run = [&](double integralSteps) {
+		double u = 0, base = 0, sum = 0, err = 0;
+		for (int i = 0; i < 20000; ++i) {
+			const double sigma = k * (u - base) / A;
+			u += plateSpeedPI(sigma, target, alpha, A, k, dt, 1e9, integralSteps, sum) * dt;
+			base += rate * dt;
+			err = target - k * (u - base) / A;
+		}
+		return err;
+	};
+	EXPECT_NEAR(run(0), rate / G, 1e-6 * rate / G);
+	EXPECT_LT(std::abs(run(50)), 1e-9 * target);
+	// Without drift the integral servo reaches the target too, without overshoot for this gain.
+	double u = 0, sum = 0, worst = 0;
+	for (int i = 0; i < 5000; ++i) {
+		u += plateSpeedPI(k * u / A, target, alpha, A, k, dt, 1e9, 50, sum) * dt;
+		worst = std::max(worst, k * u / A - target);
+	}
+	EXPECT_NEAR(k * u / A, target, 1e-9 * target);
+	EXPECT_LT(worst, 0.1 * target);
+}

@@ -29,6 +29,37 @@ namespace servo {
 		return std::max(-maxVelocity, std::min(maxVelocity, v));
 	}
 
+	// Proportional-integral variant: v = G (e + S / N), e = sigma_target - sigma_measured,
+	// S the sum of e over past steps, N = integralSteps (0: no integral part, the plain PFC
+	// form above). Under a steady deformation rate of the sample the proportional servo lags
+	// by e = v / G, which with stiff contacts and a soft sample is a sizeable fraction of the
+	// target; the integral part removes that lag. S is only accumulated while the plate
+	// touches the sample and the speed is not capped (no wind-up). Returns the speed; updates S.
+	inline double plateSpeedPI(
+	        double measuredStress, double targetStress, double alpha, double area, double sumKn, double dt, double maxVelocity, double integralSteps,
+	        double& errorSum)
+	{
+		if (!(sumKn > 0)) return maxVelocity;
+		const double e = targetStress - measuredStress;
+		const double G = gain(alpha, area, sumKn, dt);
+		if (!(integralSteps > 0)) return std::max(-maxVelocity, std::min(maxVelocity, G * e));
+		const double trial = G * (e + (errorSum + e) / integralSteps);
+		if (std::abs(trial) < maxVelocity) {
+			errorSum += e;
+			return trial;
+		}
+		return std::max(-maxVelocity, std::min(maxVelocity, G * (e + errorSum / integralSteps)));
+	}
+
+	// Running estimate of the plate's contact stiffness [N/m]: any increase is taken at once
+	// (the gain must never be too large for the current stiffness: stability), a decrease
+	// is followed as a running mean over `memory` updates (>= 1; 1 follows it at once).
+	inline double smoothedStiffness(double previous, double current, double memory)
+	{
+		if (current >= previous || previous <= 0) return current;
+		return previous + (current - previous) / memory;
+	}
+
 	struct Settings {
 		double targetStress = 0; // [Pa], compression positive
 		double area         = 0; // [m^2]

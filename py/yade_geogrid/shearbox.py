@@ -1,0 +1,410 @@
+"""The split direct shear box: walls, loading plate, constant-normal-stress servo, shearing
+and the shear-test record.
+
+Geometry (the paper's lab box by default, §2 of the methods brief): inner length L along x
+(the shear direction), width W along y, height H along z, split at mid-height into two
+halves; the lower half is moved along +x at constant velocity, the upper half is fixed
+(``moving="upper"`` swaps the roles); a loading plate on top is held at constant normal
+stress by :yref:`NormalStressServo`. All walls are rigid boxes of this package's
+ParallelBondMat (linear contact, never bonded) with the wall stiffness of Tables 2-3.
+
+Sign conventions of the record:
+- shear force / stress: the horizontal force the sample exerts against the motion of the
+  moving half, i.e. the force needed to drive it (positive while shearing);
+- normal strain eps_n = plate displacement towards the sample / initial sample height:
+  positive in compression, negative when the sample dilates.
+"""
+import csv
+import math
+import os
+import time
+from dataclasses import dataclass, field, asdict
+from typing import List, Optional
+
+from yade import O, utils
+from yade.wrapper import NormalStressServo, PyRunner
+
+from . import materials
+
+INERTIAL_NUMBER_LIMIT = 1e-3
+
+
+@dataclass(frozen=True)
+class BoxGeometry:
+    """Inner dimensions of the split box [m] and its walls."""
+    length_m: float = 0.300          # along x, the shear direction
+    width_m: float = 0.300           # along y
+    height_m: float = 0.200          # both halves together
+    gap_m: float = 0.0               # opening between the two halves
+    wall_thickness_m: float = 0.010
+    headroom_m: float = 0.250        # upper walls extend this far above the sample height (room for a loose cloud)
+    wall_stiffness_N_m: float = materials.WALL_STIFFNESS_N_M
+    wall_friction: float = 0.0       # side walls; the paper does not state it: smooth walls
+    plate_friction: float = 0.5      # base and loading plate (rough platens)
+
+    def __post_init__(self):
+        for name in ("length_m", "width_m", "height_m", "wall_thickness_m", "wall_stiffness_N_m"):
+            v = getattr(self, name)
+            if not v > 0:
+                raise ValueError(f"BoxGeometry.{name} = {v} is invalid: expected a value > 0")
+        for name in ("gap_m", "headroom_m", "wall_friction", "plate_friction"):
+            v = getattr(self, name)
+            if not v >= 0:
+                raise ValueError(f"BoxGeometry.{name} = {v} is invalid: expected a value >= 0")
+        if self.gap_m >= self.height_m / 2:
+            raise ValueError(f"BoxGeometry.gap_m = {self.gap_m} is invalid: expected less than half the height")
+
+    @property
+    def area_m2(self):
+        return self.length_m * self.width_m
+
+    @property
+    def shear_plane_z_m(self):
+        return self.height_m / 2
+
+
+@dataclass
+class ShearBox:
+    """Body ids of a built box."""
+    geometry: BoxGeometry
+    lower: List[int]
+    upper: List[int]
+    plate: int
+    moving_half: str = "lower"
+
+    @property
+    def moving(self):
+        return self.lower if self.moving_half == "lower" else self.upper
+
+    @property
+    def fixed(self):
+        return self.upper if self.moving_half == "lower" else self.lower
+
+    def plate_bottom_z(self):
+        b = O.bodies[self.plate]
+        return b.state.pos[2] - b.shape.extents[2]
+
+
+def build_box(geometry: BoxGeometry = BoxGeometry(), moving: str = "lower", plate_z_m: Optional[float] = None):
+    """Create the walls of the split box and the loading plate in the current scene.
+
+    The inner volume is 0 <= x <= L, 0 <= y <= W, 0 <= z <= H (shear plane at H/2).
+    plate_z_m: height of the plate's lower face at creation (default: top of the upper walls,
+    so that the plate descends onto a loose sample). Returns a ShearBox.
+    """
+    if moving not in ("lower", "upper"):
+        raise ValueError(f"moving = {moving!r} is invalid: expected 'lower' or 'upper'")
+    g = geometry
+    wall = O.materials.append(_wall_material(g, g.wall_friction, "shearbox-walls"))
+    rough = O.materials.append(_wall_material(g, g.plate_friction, "shearbox-platens"))
+    t, L, W, H = g.wall_thickness_m, g.length_m, g.width_m, g.height_m
+    # Walls are longer than the box by the shear travel allowance so that the moving half
+    # never opens a hole at its ends (30 mm in the lab; use 20 % of L).
+    travel = 0.2 * L
+
+    def box(lo, hi, mat):
+        c = tuple((a + b) / 2 for a, b in zip(lo, hi))
+        e = tuple((b - a) / 2 for a, b in zip(lo, hi))
+        return O.bodies.append(utils.box(center=c, extents=e, fixed=True, material=mat))
+
+    def side_walls(z0, z1):
+        return [box((-t, -t, z0), (0, W + t, z1), wall),
+                box((L, -t, z0), (L + t, W + t, z1), wall),
+                box((-t - travel, -t, z0), (L + t + travel, 0, z1), wall),
+                box((-t - travel, W, z0), (L + t + travel, W + t, z1), wall)]
+
+    half = H / 2
+    lower = [box((-t - travel, -t - travel, -t), (L + t + travel, W + t + travel, 0), rough)]
+    lower += side_walls(0, half - g.gap_m / 2)
+    upper = side_walls(half + g.gap_m / 2, H + g.headroom_m)
+    clearance = 1e-3
+    z = H + g.headroom_m if plate_z_m is None else plate_z_m
+    plate = box((clearance, clearance, z), (L - clearance, W - clearance, z + t), rough)
+    return ShearBox(geometry=g, lower=lower, upper=upper, plate=plate, moving_half=moving)
+
+
+def _wall_material(g, friction, label):
+    return materials.make_material(materials.LinearBondParameters(
+        density_kg_m3=7850.0, friction=friction, kn_N_m=g.wall_stiffness_N_m, ks_N_m=g.wall_stiffness_N_m), label=label)
+
+
+def normal_stress_servo(box: ShearBox, stress_Pa: float, gain: float = 0.5, max_velocity_m_s: float = 0.05,
+                        label="servo"):
+    """A NormalStressServo holding `stress_Pa` (compression, > 0) on the plate over the box's
+    nominal area. Insert it in O.engines after InteractionLoop, before NewtonIntegrator."""
+    if not stress_Pa > 0:
+        raise ValueError(f"normal stress = {stress_Pa} Pa is invalid: expected a compressive stress > 0 Pa")
+    return NormalStressServo(ids=[box.plate], targetStress=stress_Pa, area=box.geometry.area_m2, gain=gain,
+                             maxVelocity=max_velocity_m_s, label=label)
+
+
+def set_shear_velocity(box: ShearBox, velocity_m_s: float):
+    """Move the moving half as one rigid body along +x at `velocity_m_s` (0 stops it)."""
+    for i in box.moving:
+        O.bodies[i].state.vel = (velocity_m_s, 0, 0)
+
+
+def horizontal_forces(box: ShearBox):
+    """x-forces [N] that the sample exerts on the moving half, the fixed half and the plate,
+    from the last step's contact forces (O.forces)."""
+    f = O.forces.f
+    moving = sum(f(i)[0] for i in box.moving)
+    fixed = sum(f(i)[0] for i in box.fixed)
+    return moving, fixed, f(box.plate)[0]
+
+
+def inertial_number(shear_velocity_m_s, d50_m, density_kg_m3, normal_stress_Pa, band_thickness_d50=10.0):
+    """I = gamma_dot d50 sqrt(rho / sigma_n), with gamma_dot = v / (band_thickness_d50 * d50),
+    the shear rate across a shear band of that many grain diameters (default 10)."""
+    gamma_dot = shear_velocity_m_s / (band_thickness_d50 * d50_m)
+    return gamma_dot * d50_m * math.sqrt(density_kg_m3 / normal_stress_Pa)
+
+
+RECORD_COLUMNS = [
+    ("shear_displacement_mm", "horizontal displacement of the moving half, mm"),
+    ("shear_strain", "eps_s = displacement / box length, -"),
+    ("shear_force_N", "horizontal force the sample exerts on the fixed half and the plate (the lab's load cell), N"),
+    ("shear_stress_kPa", "shear force / nominal area L*W, kPa"),
+    ("shear_stress_corrected_kPa", "shear force / corrected area W*(L - displacement), kPa"),
+    ("normal_stress_kPa", "stress measured on the plate by the servo, kPa"),
+    ("stress_ratio", "shear stress (nominal) / target normal stress, -"),
+    ("plate_displacement_mm", "plate displacement towards the sample since shearing started, mm"),
+    ("normal_strain", "plate displacement / initial sample height, compression positive (dilation negative), -"),
+    ("moving_half_force_N", "horizontal force needed to drive the moving half (balances shear_force_N at equilibrium), N"),
+    ("plate_force_N", "horizontal force the sample exerts on the plate (part of shear_force_N), N"),
+    ("iteration", "DEM iteration, -"),
+    ("time_s", "simulated time, s"),
+]
+
+
+@dataclass
+class ShearRecorder:
+    """Writes one row of RECORD_COLUMNS each time the moving half has travelled another
+    `every_m` (1 mm by default), appending to `path` and flushing every row, so that an
+    interrupted run keeps what it recorded. Call it from a PyRunner: each call samples the
+    forces and the plate stress, and a row holds their means over the calls since the
+    previous row (displacements and strains are the values at the row).
+
+    The shear force is the horizontal reaction of the fixed half plus the plate, as a lab
+    load cell on the fixed half measures it; the force driving the moving half is recorded
+    beside it. (NewtonIntegrator's local damping opposes the velocity of every grain, so on
+    grains carried by the moving half it acts as a drag: the drive force then exceeds what
+    the sample carries by that drag, while the fixed-half reaction does not include it.)"""
+    box: ShearBox
+    servo: object
+    path: str
+    target_stress_Pa: float
+    every_m: float = 1e-3
+    start_x: float = float("nan")
+    start_plate: float = float("nan")
+    height0_m: float = float("nan")
+    next_m: float = 0.0
+    rows: list = field(default_factory=list)
+    _sums: list = field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0, 0])
+
+    def __post_init__(self):
+        if not self.every_m > 0:
+            raise ValueError(f"record interval = {self.every_m} m is invalid: expected > 0")
+        self.start()
+
+    def start(self):
+        """Take the current state as the start of shearing (displacements are relative to it)."""
+        self.start_x = O.bodies[self.box.moving[0]].state.pos[0]
+        self.start_plate = self.servo.displacement
+        self.height0_m = self.box.plate_bottom_z()
+        self.next_m = 0.0
+        new = not os.path.exists(self.path) or os.path.getsize(self.path) == 0
+        with open(self.path, "a", newline="") as fh:
+            if new:
+                fh.write("# " + "; ".join(f"{n}: {d}" for n, d in RECORD_COLUMNS) + "\n")
+                fh.write(",".join(n for n, _ in RECORD_COLUMNS) + "\n")
+
+    def displacement_m(self):
+        return O.bodies[self.box.moving[0]].state.pos[0] - self.start_x
+
+    def __call__(self, force=False):
+        fm, ff, fp = horizontal_forces(self.box)
+        sums = self._sums
+        sums[0] += -fm
+        sums[1] += ff + fp
+        sums[2] += fp
+        sums[3] += self.servo.measuredStress
+        sums[4] += 1
+        dh = self.displacement_m()
+        if not force and dh < self.next_m - 1e-12:
+            return None
+        g = self.box.geometry
+        k = sums[4]
+        drive, shear, plate, sigma = sums[0] / k, sums[1] / k, sums[2] / k, sums[3] / k
+        self._sums = [0.0, 0.0, 0.0, 0.0, 0]
+        dplate = self.servo.displacement - self.start_plate
+        row = dict(shear_displacement_mm=dh * 1e3, shear_strain=dh / g.length_m, shear_force_N=shear,
+                   shear_stress_kPa=shear / g.area_m2 / 1e3,
+                   shear_stress_corrected_kPa=shear / (g.width_m * (g.length_m - dh)) / 1e3,
+                   normal_stress_kPa=sigma / 1e3,
+                   stress_ratio=shear / g.area_m2 / self.target_stress_Pa,
+                   plate_displacement_mm=dplate * 1e3, normal_strain=dplate / self.height0_m,
+                   moving_half_force_N=drive, plate_force_N=plate, iteration=O.iter, time_s=O.time)
+        with open(self.path, "a", newline="") as fh:
+            csv.writer(fh).writerow(f"{row[n]:.9g}" for n, _ in RECORD_COLUMNS)
+            fh.flush()
+        self.rows.append(row)
+        while self.next_m <= dh + 1e-12:
+            self.next_m += self.every_m
+        return row
+
+
+def save_scene(box: ShearBox, path):
+    """Save the scene (O.save, YADE's own format) and the box's ids beside it (path + '.json')."""
+    import json
+    O.save(path)
+    with open(path + ".json", "w") as fh:
+        json.dump(dict(geometry=asdict(box.geometry), lower=box.lower, upper=box.upper, plate=box.plate,
+                       moving_half=box.moving_half), fh, indent=1)
+
+
+def load_scene(path):
+    """Load a scene saved by save_scene; returns its ShearBox."""
+    import json
+    for p in (path, path + ".json"):
+        if not os.path.exists(p):
+            raise FileNotFoundError(f"{p} not found: expected a scene written by shearbox.save_scene")
+    O.load(path)
+    with open(path + ".json") as fh:
+        d = json.load(fh)
+    d["geometry"] = BoxGeometry(**d["geometry"])
+    return ShearBox(**d)
+
+
+def read_record(path):
+    """Rows of a shear-test CSV as a list of dicts of floats."""
+    with open(path) as fh:
+        lines = [ln for ln in fh if not ln.startswith("#")]
+    return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(lines)]
+
+
+def sphere_sample(box: ShearBox, radius_m: float, rel_fuzz: float = 0.2, params=materials.SUBBALLAST,
+                  solid_fraction: float = 0.6, seed: int = 1):
+    """Fill the box with a loose random cloud of spheres (radius radius_m * (1 +- rel_fuzz)),
+    as many as fill the inner volume L*W*H at `solid_fraction` once compacted. The cloud
+    occupies the box and its headroom. Returns the sphere ids."""
+    from yade import pack
+    if not radius_m > 0:
+        raise ValueError(f"radius_m = {radius_m} is invalid: expected > 0")
+    g = box.geometry
+    mat = O.materials.append(materials.make_material(params, label="grains"))
+    v_mean = 4 / 3 * math.pi * radius_m ** 3 * (1 + rel_fuzz ** 2)   # E[r^3] for uniform r, to O(fuzz^2)
+    n = int(g.length_m * g.width_m * g.height_m * solid_fraction / v_mean)
+    sp = pack.SpherePack()
+    m = radius_m * (1 + rel_fuzz)
+    got = sp.makeCloud((m, m, m), (g.length_m - m, g.width_m - m, g.height_m + g.headroom_m - m),
+                       rMean=radius_m, rRelFuzz=rel_fuzz, num=n, seed=seed)
+    if got < n:
+        raise RuntimeError(f"only {got} of {n} spheres fit in the loose cloud; increase BoxGeometry.headroom_m")
+    return sp.toSimulation(material=mat)
+
+
+def pyrunner(fn, iter_period, label=None, initial_run=False):
+    """A PyRunner calling the Python callable `fn` every `iter_period` steps."""
+    import builtins
+    name = f"_geogrid_cb_{id(fn)}"
+    setattr(builtins, name, fn)
+    return PyRunner(command=f"{name}()", iterPeriod=iter_period, initRun=initial_run, label=label or name)
+
+
+def engines(box: ShearBox, servo, damping=0.7, gravity=(0, 0, -9.81), extra=(), timestep_safety=0.8):
+    """Engine list of a shear-box scene: the parallel-bond law stack, YADE's
+    GlobalStiffnessTimeStepper (which sees the bond and wall stiffnesses), the servo, then
+    `extra` engines, then NewtonIntegrator with local damping `damping` (PFC3D's default 0.7;
+    the reproduced paper does not state its value) and `gravity` [m/s^2]. With density
+    scaling, switch gravity off: scaling the density scales the self-weight too."""
+    from yade.wrapper import GlobalStiffnessTimeStepper
+    from . import bonds
+    eng = bonds.engines(damping=damping, gravity=gravity, extra=[servo, *extra])
+    eng.insert(3, GlobalStiffnessTimeStepper(timestepSafetyCoefficient=timestep_safety, timeStepUpdateInterval=50,
+                                             label="timestepper"))
+    return eng
+
+
+def consolidate(box: ShearBox, servo, tolerance=0.01, unbalanced=0.02, check_every=200, max_steps=2_000_000,
+                progress=None):
+    """Run until the plate stress is within `tolerance` of the target and YADE's unbalanced-
+    force ratio is below `unbalanced`, both at two successive checks. Returns the steps run."""
+    start = O.iter
+    ok = 0
+    # Start the plate just above the highest grain rather than at the top of the walls.
+    top = max((b.state.pos[2] + b.shape.radius for b in O.bodies if b.shape is not None and b.shape.__class__.__name__ == "Sphere"),
+              default=None)
+    if top is not None:
+        p = O.bodies[box.plate]
+        p.state.pos = (p.state.pos[0], p.state.pos[1], top + p.shape.extents[2] + 1e-4)
+    while O.iter - start < max_steps:
+        O.run(check_every, True)
+        err = abs(servo.measuredStress - servo.targetStress) / servo.targetStress
+        ub = utils.unbalancedForce()
+        if progress:
+            progress(O.iter, servo.measuredStress, ub)
+        ok = ok + 1 if (err < tolerance and ub < unbalanced) else 0
+        if ok >= 2:
+            return O.iter - start
+    raise RuntimeError(f"sample did not consolidate within {max_steps} steps: stress error {err:.3g}, "
+                       f"unbalanced force {ub:.3g}")
+
+
+@dataclass
+class ShearRun:
+    """Result of shear(): the recorded rows and run figures."""
+    rows: list
+    seconds: float
+    steps: int
+    inertial_number: float
+
+
+def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path: str, d50_m: float,
+          density_kg_m3: float, record_every_m: float = 1e-3, check_every: int = 20, integral_steps: float = 400,
+          progress=True):
+    """Drive the moving half along +x at `velocity_m_s` until it has travelled `distance_m`,
+    recording every `record_every_m` (see ShearRecorder) to `csv_path`. Reports the inertial
+    number (see inertial_number) and warns when it exceeds 1e-3 (not quasi-static).
+
+    While shearing, the servo gets an integral part over `integral_steps` steps (see
+    NormalStressServo.integralSteps): the sample contracts and dilates at a rate set by the
+    shear velocity, and the proportional servo alone would lag by that rate over its gain."""
+    if not velocity_m_s > 0:
+        raise ValueError(f"shear velocity = {velocity_m_s} m/s is invalid: expected > 0")
+    if not distance_m > 0:
+        raise ValueError(f"shear distance = {distance_m} m is invalid: expected > 0")
+    inum = inertial_number(velocity_m_s, d50_m, density_kg_m3, servo.targetStress)
+    msg = f"shear: v = {velocity_m_s:g} m/s, inertial number I = {inum:.2e}"
+    if inum > INERTIAL_NUMBER_LIMIT:
+        msg += f"  WARNING: I > {INERTIAL_NUMBER_LIMIT:g}, the test is not quasi-static"
+    print(msg, flush=True)
+    servo.integralSteps = integral_steps
+    rec = ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=servo.targetStress,
+                        every_m=record_every_m)
+    rec(force=True)
+    set_shear_velocity(box, velocity_m_s)
+    runner = pyrunner(rec, check_every, label="shearRecorder")
+    O.engines = O.engines[:-1] + [runner, O.engines[-1]]
+    t0, it0 = time.time(), O.iter
+    last_print = t0
+    try:
+        while rec.displacement_m() < distance_m - 1e-12:
+            remaining = distance_m - rec.displacement_m()
+            steps = max(1, min(2000, int(math.ceil(remaining / (velocity_m_s * O.dt)))))
+            O.run(steps, True)
+            now = time.time()
+            if progress and (now - last_print > 10 or rec.displacement_m() >= distance_m - 1e-12):
+                dh = rec.displacement_m()
+                rate = dh / (now - t0) if now > t0 else 0.0
+                left = (distance_m - dh) / rate if rate > 0 else float("nan")
+                print(f"  step {O.iter}  shear {dh * 1e3:6.2f} mm  eps_s {dh / box.geometry.length_m:6.2%}  "
+                      f"tau/sigma {rec.rows[-1]['stress_ratio'] if rec.rows else float('nan'):.3f}  "
+                      f"{rate * 1e3 * 60:.2f} mm/min  time left {left:.0f} s", flush=True)
+                last_print = now
+        if rec.rows[-1]["shear_displacement_mm"] < distance_m * 1e3 - 1e-9:
+            rec(force=True)  # the final row, at the full distance
+    finally:
+        set_shear_velocity(box, 0.0)
+        O.engines = [e for e in O.engines if getattr(e, "label", "") != "shearRecorder"]
+    return ShearRun(rows=rec.rows, seconds=time.time() - t0, steps=O.iter - it0, inertial_number=inum)

@@ -1,0 +1,172 @@
+"""The split shear box, the constant-normal-stress servo and the shear record, on a small
+packing of frictional spheres (661 spheres of 5 mm in a 50 x 50 x 30 mm box).
+
+To keep CI short the sample is density-scaled (x100, dt x10) with gravity off (scaling the
+density scales the self-weight too) and soft contacts (kn = 1e7 N/m: stiffness number
+kn / (sigma_n d) = 1e5); the servo does not depend on the particle mass, it sets the plate
+velocity kinematically.
+"""
+import csv
+import math
+import os
+
+import pytest
+from yade import O
+from yade.wrapper import NormalStressServo
+
+from yade_geogrid import bonds, materials, shearbox as sb
+
+TARGET = 20e3
+GEOM = sb.BoxGeometry(length_m=0.05, width_m=0.05, height_m=0.03, headroom_m=0.07)
+PARAMS = materials.SUBBALLAST.replace(kn_N_m=1e7, ks_N_m=5e6, density_kg_m3=2350 * 100)
+
+
+@pytest.fixture(scope="module")
+def consolidated(tmp_path_factory):
+    O.reset()
+    box = sb.build_box(GEOM)
+    sb.sphere_sample(box, 2.5e-3, params=PARAMS, seed=1)
+    servo = sb.normal_stress_servo(box, TARGET, max_velocity_m_s=0.5)
+    O.engines = sb.engines(box, servo, damping=0.2, gravity=(0, 0, 0))
+    O.dt = 1e-6
+    steps = sb.consolidate(box, servo)
+    path = str(tmp_path_factory.mktemp("shearbox") / "consolidated.yade.gz")
+    sb.save_scene(box, path)
+    return path, steps
+
+
+def load(path):
+    box = sb.load_scene(path)
+    return box, bonds.labelled("servo")
+
+
+def plate_stress_from_forces(box, servo):
+    f = O.forces.f(box.plate)
+    return -f.dot(servo.axis) / servo.area
+
+
+def test_servo_reaches_target_and_measures_the_plate_force(consolidated):
+    box, servo = load(consolidated[0])
+    O.step()
+    assert servo.measuredStress == pytest.approx(TARGET, rel=0.01)
+    # measuredStress against the plate's force computed independently from O.forces
+    for _ in range(5):
+        O.step()
+        assert servo.measuredStress == pytest.approx(plate_stress_from_forces(box, servo), rel=1e-12)
+    assert servo.contactStiffness > 0
+
+
+def test_servo_holds_during_shear_and_the_box_balances(consolidated, tmp_path):
+    box, servo = load(consolidated[0])
+    servo.maxVelocity = 0.05
+    out = str(tmp_path / "shear.csv")
+    run = sb.shear(box, servo, 0.001, 1.0e-3, out, d50_m=5e-3, density_kg_m3=PARAMS.density_kg_m3,
+                   record_every_m=0.25e-3, progress=False)
+    rows = sb.read_record(out)
+    assert len(rows) == 5 and len(run.rows) == 5
+    assert [round(r["shear_displacement_mm"], 1) for r in rows] == [0.0, 0.3, 0.5, 0.8, 1.0]
+    # the servo holds the target within 2 % (mean over the shear, each row a mean itself)
+    mean_sigma = sum(r["normal_stress_kPa"] for r in rows[1:]) / len(rows[1:])
+    assert mean_sigma == pytest.approx(TARGET / 1e3, rel=0.02)
+    assert rows[-1]["stress_ratio"] > 0.1  # it does shear
+    # Quasi-static equilibrium: stop the box, let the sample come to rest under the servo;
+    # then the drive force on the moving half balances the fixed half plus the plate.
+    sb.set_shear_velocity(box, 0.0)
+    O.run(20000, True)
+    drive = carried = 0.0
+    for _ in range(100):
+        O.run(20, True)
+        fm, ff, fp = sb.horizontal_forces(box)
+        drive += -fm
+        carried += ff + fp
+    assert carried > 0
+    assert drive == pytest.approx(carried, rel=0.02)
+    assert servo.measuredStress == pytest.approx(TARGET, rel=0.02)
+
+
+@pytest.mark.parametrize("integral_steps", [0, 400])
+def test_step_change_of_target_converges_without_large_overshoot(consolidated, integral_steps):
+    """Target 20 -> 30 kPa, with the proportional (PFC) servo and with the integral part used
+    while shearing. Overshoot is measured on 100-step means (the stress of the packing, not
+    of single contacts) as a fraction of the step."""
+    box, servo = load(consolidated[0])
+    new = 1.5 * TARGET
+    servo.targetStress = new
+    servo.integralSteps = integral_steps
+    window, history = [], []
+    for _ in range(30000):
+        O.step()
+        window.append(servo.measuredStress)
+        if len(window) == 100:
+            history.append(sum(window) / 100)
+            window = []
+    overshoot = (max(history) - new) / (new - TARGET)
+    print(f"step change {TARGET:g} -> {new:g} Pa, integralSteps {integral_steps}: overshoot {overshoot:.1%} "
+          f"of the step, final {history[-1]:.0f} Pa")
+    assert overshoot <= 0.10
+    assert history[-1] == pytest.approx(new, rel=0.01)
+
+
+def test_record_csv_has_units_and_appends(consolidated, tmp_path):
+    box, servo = load(consolidated[0])
+    out = str(tmp_path / "rec.csv")
+    rec = sb.ShearRecorder(box=box, servo=servo, path=out, target_stress_Pa=TARGET, every_m=1e-3)
+    O.step()
+    rec(force=True)
+    # a second recorder on the same file (a resumed run) appends rows, not a second header
+    rec2 = sb.ShearRecorder(box=box, servo=servo, path=out, target_stress_Pa=TARGET, every_m=1e-3)
+    O.step()
+    rec2(force=True)
+    with open(out) as fh:
+        lines = fh.read().splitlines()
+    assert lines[0].startswith("# shear_displacement_mm: horizontal displacement of the moving half, mm")
+    assert "normal_strain: plate displacement / initial sample height, compression positive" in lines[0]
+    header = next(csv.reader([lines[1]]))
+    assert header == [n for n, _ in sb.RECORD_COLUMNS]
+    assert len(lines) == 4
+    assert len(sb.read_record(out)) == 2
+
+
+def test_inertial_number_formula_and_warning(capsys):
+    # I = (v / (10 d50)) d50 sqrt(rho / sigma)
+    assert sb.inertial_number(0.02, 3.3e-3, 2350, 6.7e3) == pytest.approx(0.02 / 10 * math.sqrt(2350 / 6.7e3))
+    assert sb.inertial_number(0.02, 3.3e-3, 2350, 6.7e3, band_thickness_d50=20) == pytest.approx(
+        0.02 / 20 * math.sqrt(2350 / 6.7e3))
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(targetStress=-6.7e3), "targetStress"), (dict(targetStress=0.0), "targetStress"),
+    (dict(area=0.0), "area"), (dict(area=-0.09), "area"), (dict(gain=1.5), "gain"), (dict(gain=0.0), "gain"),
+    (dict(maxVelocity=0.0), "maxVelocity"), (dict(stiffnessInterval=0), "stiffnessInterval"),
+    (dict(integralSteps=-1.0), "integralSteps"),
+])
+def test_bad_servo_settings_rejected_when_set(kwargs, name):
+    with pytest.raises(ValueError, match=name + " = "):
+        NormalStressServo(**kwargs)
+
+
+def test_bad_plate_rejected_before_any_step():
+    box = sb.build_box(GEOM)
+    for ids, msg in (([], "ids is empty"), ([999], "999, which is not a body")):
+        servo = NormalStressServo(ids=ids, targetStress=TARGET, area=GEOM.area_m2)
+        O.engines = sb.engines(box, servo)
+        O.dt = 1e-6
+        with pytest.raises(Exception, match=msg):
+            O.step()
+        assert O.iter == 0
+    O.bodies[box.plate].state.blockedDOFs = "XYZ"
+    servo = NormalStressServo(ids=[box.plate], targetStress=TARGET, area=GEOM.area_m2)
+    O.engines = sb.engines(box, servo)
+    with pytest.raises(Exception, match="must have its translations blocked"):
+        O.step()
+    with pytest.raises(ValueError, match="normal stress = -6700"):
+        sb.normal_stress_servo(box, -6.7e3)
+    with pytest.raises(ValueError, match="length_m = -0.3"):
+        sb.BoxGeometry(length_m=-0.3)
+    with pytest.raises(ValueError, match="moving = 'middle'"):
+        sb.build_box(GEOM, moving="middle")
+
+
+def test_load_scene_names_a_missing_file(tmp_path):
+    with pytest.raises(FileNotFoundError, match="nothing-here.yade.gz not found"):
+        sb.load_scene(str(tmp_path / "nothing-here.yade.gz"))
