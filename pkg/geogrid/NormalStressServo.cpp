@@ -76,10 +76,12 @@ void NormalStressServo::action()
 	scene->forces.sync();
 	measuredStress = plateForceAlongPush() / area;
 	if (stiffnessIter < 0 || scene->iter - stiffnessIter >= stiffnessInterval) {
-		contactStiffness = geogrid::servo::smoothedStiffness(contactStiffness, sumContactStiffness(), stiffnessMemory);
+		const Real now   = sumContactStiffness();
+		touching         = now > 0;
+		contactStiffness = geogrid::servo::smoothedStiffness(contactStiffness, now, stiffnessMemory);
 		stiffnessIter    = scene->iter;
 	}
-	velocity = geogrid::servo::plateSpeedPI(measuredStress, targetStress, gain, area, contactStiffness, scene->dt, maxVelocity, integralSteps, errorSum);
+	velocity = geogrid::servo::plateSpeedPI(measuredStress, targetStress, gain, area, contactStiffness, scene->dt, maxVelocity, integralSteps, touching, errorSum);
 	for (int id : ids)
 		Body::byId(id, scene)->state->vel = velocity * axis;
 	displacement = (Body::byId(ids[0], scene)->state->pos - startPosition).dot(axis);

@@ -26,8 +26,9 @@ public:
 		"sum of the normal stiffnesses of the plate's current contacts (any law whose physics is a NormPhys), refreshed every "
 		":yref:`stiffnessInterval<NormalStressServo.stiffnessInterval>` steps and smoothed over "
 		":yref:`stiffnessMemory<NormalStressServo.stiffnessMemory>` updates, and α = :yref:`gain<NormalStressServo.gain>`. "
-		"The speed is capped by :yref:`maxVelocity<NormalStressServo.maxVelocity>`; with no contact the plate approaches at the "
-		"cap. Place it after InteractionLoop and before NewtonIntegrator. The plate bodies must have their translations "
+		"The speed is capped by :yref:`maxVelocity<NormalStressServo.maxVelocity>`. Without contact the plate approaches at the "
+		"cap, except with stiffnessMemory > 1 after it has touched the sample: it then keeps its last Σkn, and comes back at the "
+		"speed at which its old contacts, closing at once, would raise the stress by α of the error in one step. Place it after InteractionLoop and before NewtonIntegrator. The plate bodies must have their translations "
 		"blocked (blockedDOFs containing 'xyz'): the servo prescribes their velocity. Stresses are compression-positive.",
 		((Real, targetStress, std::numeric_limits<Real>::quiet_NaN(), Attr::triggerPostLoad, "Target normal stress σ_target [Pa], > 0 (compression). Required."))
 		((Real, area, std::numeric_limits<Real>::quiet_NaN(), Attr::triggerPostLoad, "Area A over which the plate force is averaged [m²], > 0. Required."))
@@ -36,10 +37,11 @@ public:
 		((Real, maxVelocity, 0.01, Attr::triggerPostLoad, "Cap of the plate speed [m/s]. Default 0.01 m/s."))
 		((int, stiffnessInterval, 10, Attr::triggerPostLoad, "Steps between updates of Σkn [-] (≥ 1). Default 10."))
 		((Real, stiffnessMemory, 1, Attr::triggerPostLoad, "Σkn used in the gain is a running mean over about this many updates [-] (≥ 1), following any increase at once (a stiffer plate never gets a too-large gain) and decreases gradually: with few plate contacts the instantaneous Σkn fluctuates with the contact forces, and a gain that follows it biases the mean stress upwards. 1 (default): instantaneous Σkn, as in PFC."))
-		((Real, integralSteps, 0, Attr::triggerPostLoad, "Integral part: v = G (e + S/N) with e = σ_target − σ_measured, S the sum of e over past steps and N = integralSteps [-] (≥ 0). 0 (default): none, PFC's proportional form, which lags by e = v/G while the sample deforms at plate speed v. S accumulates only while the plate touches the sample and its speed is not capped."))
+		((Real, integralSteps, 0, Attr::triggerPostLoad, "Integral part: v = G (e + S/N) with e = σ_target − σ_measured, S the sum of e over past steps and N = integralSteps [-] (≥ 0). 0 (default): none, PFC's proportional form, which lags by e = v/G while the sample deforms at plate speed v. S accumulates only while the plate touches the sample, the error is within 10 % of the target and the speed is not capped (no wind-up)."))
 		((Real, errorSum, 0, Attr::readonly, "Sum S of the stress errors of past steps [Pa] (integral part)."))
 		((Real, measuredStress, 0, Attr::readonly, "Normal stress the sample exerts on the plate in the last step [Pa], compression positive."))
 		((Real, contactStiffness, 0, Attr::readonly, "Σkn used in the gain [N/m] (see stiffnessMemory)."))
+		((bool, touching, false, Attr::readonly, "Whether the plate had any contact at the last Σkn update."))
 		((Real, velocity, 0, Attr::readonly, "Plate speed set in the last step along :yref:`axis<NormalStressServo.axis>` [m/s] (positive: towards the sample)."))
 		((Real, displacement, 0, Attr::readonly, "Plate displacement since the servo's first step along :yref:`axis<NormalStressServo.axis>` [m] (positive: towards the sample, i.e. compression; negative: the sample dilates)."))
 		((Vector3r, startPosition, Vector3r(std::numeric_limits<Real>::quiet_NaN(), 0, 0), Attr::readonly, "Position of the first plate body at the servo's first step [m]."))

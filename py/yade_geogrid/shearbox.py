@@ -138,6 +138,20 @@ def normal_stress_servo(box: ShearBox, stress_Pa: float, gain: float = 0.5, max_
                              maxVelocity=max_velocity_m_s, label=label)
 
 
+def servo_for_packed_sample(servo, integral_steps=400, max_velocity_m_s=None):
+    """Servo settings for a packed sample (shearing, re-loading), as opposed to compacting a
+    loose cloud: Σkn refreshed every step and released slowly (stiffnessMemory 20), so that
+    a plate whose contacts open and close keeps a gain fit for the whole contact set (no
+    impact when they close again), and an integral part over `integral_steps` steps, which
+    removes the proportional servo's lag v / G while the sample contracts or dilates."""
+    servo.stiffnessInterval = 1
+    servo.stiffnessMemory = 20
+    servo.integralSteps = integral_steps
+    if max_velocity_m_s is not None:
+        servo.maxVelocity = max_velocity_m_s
+    return servo
+
+
 def set_shear_velocity(box: ShearBox, velocity_m_s: float):
     """Move the moving half as one rigid body along +x at `velocity_m_s` (0 stops it)."""
     for i in box.moving:
@@ -305,11 +319,18 @@ def sphere_sample(box: ShearBox, radius_m: float, rel_fuzz: float = 0.2, params=
 
 
 def pyrunner(fn, iter_period, label=None, initial_run=False):
-    """A PyRunner calling the Python callable `fn` every `iter_period` steps."""
+    """A PyRunner calling the Python callable `fn` every `iter_period` steps.
+
+    PyRunner runs a command string in YADE's namespace, so `fn` is published in builtins
+    under a private name. The label must differ from that name: YADE publishes labelled
+    engines in builtins too, and the engine would then call itself."""
     import builtins
-    name = f"_geogrid_cb_{id(fn)}"
+    name = f"_geogrid_fn_{id(fn)}"
     setattr(builtins, name, fn)
-    return PyRunner(command=f"{name}()", iterPeriod=iter_period, initRun=initial_run, label=label or name)
+    extra = {} if label is None else {"label": label}
+    if label == name:
+        raise ValueError(f"label {label!r} is invalid: expected a name other than the callable's")
+    return PyRunner(command=f"{name}()", iterPeriod=iter_period, initRun=initial_run, **extra)
 
 
 def engines(box: ShearBox, servo, damping=0.7, gravity=(0, 0, -9.81), extra=(), timestep_safety=0.8):
@@ -332,11 +353,12 @@ def consolidate(box: ShearBox, servo, tolerance=0.01, unbalanced=0.02, check_eve
     force ratio is below `unbalanced`, both at two successive checks. Returns the steps run."""
     start = O.iter
     ok = 0
-    # Start the plate just above the highest grain rather than at the top of the walls.
-    top = max((b.state.pos[2] + b.shape.radius for b in O.bodies if b.shape is not None and b.shape.__class__.__name__ == "Sphere"),
-              default=None)
-    if top is not None:
-        p = O.bodies[box.plate]
+    # Lower the plate to just above the highest grain rather than leave it at the top of the
+    # walls (never raise it: on a packed sample it may already be in contact).
+    top = max((b.state.pos[2] + b.shape.radius for b in O.bodies
+               if b.shape is not None and b.shape.__class__.__name__ == "Sphere"), default=None)
+    p = O.bodies[box.plate]
+    if top is not None and top + p.shape.extents[2] + 1e-4 < p.state.pos[2]:
         p.state.pos = (p.state.pos[0], p.state.pos[1], top + p.shape.extents[2] + 1e-4)
     while O.iter - start < max_steps:
         O.run(check_every, True)
@@ -367,9 +389,10 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     recording every `record_every_m` (see ShearRecorder) to `csv_path`. Reports the inertial
     number (see inertial_number) and warns when it exceeds 1e-3 (not quasi-static).
 
-    While shearing, the servo gets an integral part over `integral_steps` steps (see
-    NormalStressServo.integralSteps): the sample contracts and dilates at a rate set by the
-    shear velocity, and the proportional servo alone would lag by that rate over its gain."""
+    While shearing, the servo runs with servo_for_packed_sample() settings, among them an
+    integral part over `integral_steps` steps (see NormalStressServo.integralSteps): the
+    sample contracts and dilates at a rate set by the shear velocity, and the proportional
+    servo alone would lag by that rate over its gain."""
     if not velocity_m_s > 0:
         raise ValueError(f"shear velocity = {velocity_m_s} m/s is invalid: expected > 0")
     if not distance_m > 0:
@@ -379,7 +402,7 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     if inum > INERTIAL_NUMBER_LIMIT:
         msg += f"  WARNING: I > {INERTIAL_NUMBER_LIMIT:g}, the test is not quasi-static"
     print(msg, flush=True)
-    servo.integralSteps = integral_steps
+    servo_for_packed_sample(servo, integral_steps)
     rec = ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=servo.targetStress,
                         every_m=record_every_m)
     rec(force=True)

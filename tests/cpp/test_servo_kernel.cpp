@@ -68,6 +68,9 @@ TEST(Servo, StiffnessEstimateRisesAtOnceAndDecaysAsRunningMean)
 	EXPECT_EQ(smoothedStiffness(1e8, 5e8, 20), 5e8);   // stiffer: at once
 	EXPECT_DOUBLE_EQ(smoothedStiffness(5e8, 1e8, 20), 5e8 - 4e8 / 20);
 	EXPECT_EQ(smoothedStiffness(5e8, 1e8, 1), 1e8);    // memory 1: instantaneous
+	EXPECT_EQ(smoothedStiffness(5e8, 0.0, 1), 0.0);    // memory 1: contact lost, approach at the cap
+	EXPECT_EQ(smoothedStiffness(5e8, 0.0, 20), 5e8);   // memory > 1: the last estimate is kept
+	EXPECT_EQ(smoothedStiffness(0.0, 0.0, 1), 0.0);    // never touched
 	double k = 5e8;                                     // decays geometrically towards the new value
 	for (int i = 0; i < 20; ++i)
 		k = smoothedStiffness(k, 1e8, 20);
@@ -84,7 +87,7 @@ TEST(Servo, IntegralPartRemovesTheLagUnderSteadyDrift)
 		double u = 0, base = 0, sum = 0, err = 0;
 		for (int i = 0; i < 20000; ++i) {
 			const double sigma = k * (u - base) / A;
-			u += plateSpeedPI(sigma, target, alpha, A, k, dt, 1e9, integralSteps, sum) * dt;
+			u += plateSpeedPI(sigma, target, alpha, A, k, dt, 1e9, integralSteps, true, sum) * dt;
 			base += rate * dt;
 			err = target - k * (u - base) / A;
 		}
@@ -95,9 +98,23 @@ TEST(Servo, IntegralPartRemovesTheLagUnderSteadyDrift)
 	// Without drift the integral servo reaches the target too, without overshoot for this gain.
 	double u = 0, sum = 0, worst = 0;
 	for (int i = 0; i < 5000; ++i) {
-		u += plateSpeedPI(k * u / A, target, alpha, A, k, dt, 1e9, 50, sum) * dt;
+		u += plateSpeedPI(k * u / A, target, alpha, A, k, dt, 1e9, 50, true, sum) * dt;
 		worst = std::max(worst, k * u / A - target);
 	}
 	EXPECT_NEAR(k * u / A, target, 1e-9 * target);
 	EXPECT_LT(worst, 0.1 * target);
+}
+
+TEST(Servo, NoIntegralWindUpWithoutContact)
+{
+	double sum = 0;
+	for (int i = 0; i < 100; ++i)
+		plateSpeedPI(0, 2e4, 0.5, 0.09, 1e8, 1e-6, 1e9, 50, false, sum);
+	EXPECT_EQ(sum, 0);
+	plateSpeedPI(0, 2e4, 0.5, 0.09, 1e8, 1e-6, 1e9, 50, true, sum); // error 100 % of target: none
+	EXPECT_EQ(sum, 0);
+	plateSpeedPI(1.9e4, 2e4, 0.5, 0.09, 1e8, 1e-6, 1e9, 50, true, sum); // 5 %: accumulated
+	EXPECT_EQ(sum, 1e3);
+	plateSpeedPI(1.9e4, 2e4, 0.5, 0.09, 1e8, 1e-6, 1e-12, 50, true, sum); // capped: not
+	EXPECT_EQ(sum, 1e3);
 }

@@ -239,7 +239,7 @@ def test_bonding_across_a_gap_and_bond_persistence():
 
 def test_unbonded_contact_is_erased_on_separation():
     a, b = two_spheres(R, R, gap=-1e-6, params=P.replace(pb_kn_Pa_m=0.0))
-    O.step()
+    assert bonds.bond_all() == 0          # a body whose pbKn is 0 never bonds
     i = O.interactions[a, b]
     assert i.isReal and i.phys.pbState == 0
     move(b, vel=(2e-6 / (10 * O.dt), 0, 0), steps=10)

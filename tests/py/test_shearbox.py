@@ -45,6 +45,38 @@ def plate_stress_from_forces(box, servo):
     return -f.dot(servo.axis) / servo.area
 
 
+def test_plate_is_stable_from_first_contact(consolidated):
+    """Lift the plate 1 mm off the packed sample and let the servo bring it back: once it
+    carries half the target, the plate must never lose contact again (no bouncing), and the
+    stress must not overshoot the target by more than 10 %. (A single grain standing proud
+    of the surface may be touched and pushed aside first; that is not the plate bouncing.)
+    The approach speed matters: at first contact one step adds v dt k / A to the stress per
+    closing contact; at 5 mm/s (here 9e-8 m per step) the plate lands without rebound, at
+    20 mm/s it was seen to lose contact for some 25 steps after landing."""
+    box, servo = load(consolidated[0])
+    p = O.bodies[box.plate].state
+    p.pos = p.pos + (0, 0, 1e-3)
+    sb.servo_for_packed_sample(servo, max_velocity_m_s=0.005)
+    watch = dict(loaded=False, lost=0, peak=0.0)
+
+    def monitor():
+        watch["peak"] = max(watch["peak"], servo.measuredStress)
+        if servo.measuredStress >= 0.5 * TARGET:
+            watch["loaded"] = True
+        if watch["loaded"] and not servo.touching:
+            watch["lost"] += 1
+
+    newton = O.engines[-1]
+    O.engines = O.engines[:-1] + [sb.pyrunner(monitor, 1), newton]
+    O.run(40000, True)
+    print(f"re-approach: peak {watch['peak'] / TARGET:.3f} x target, steps without contact once loaded: "
+          f"{watch['lost']}, final {servo.measuredStress / TARGET:.3f} x target")
+    assert watch["loaded"]
+    assert watch["lost"] == 0
+    assert watch["peak"] <= 1.10 * TARGET
+    assert servo.measuredStress == pytest.approx(TARGET, rel=0.02)
+
+
 def test_servo_reaches_target_and_measures_the_plate_force(consolidated):
     box, servo = load(consolidated[0])
     O.step()
@@ -72,7 +104,7 @@ def test_servo_holds_during_shear_and_the_box_balances(consolidated, tmp_path):
     # Quasi-static equilibrium: stop the box, let the sample come to rest under the servo;
     # then the drive force on the moving half balances the fixed half plus the plate.
     sb.set_shear_velocity(box, 0.0)
-    O.run(20000, True)
+    sb.consolidate(box, servo, tolerance=0.02, unbalanced=0.005)
     drive = carried = 0.0
     for _ in range(100):
         O.run(20, True)
@@ -86,13 +118,14 @@ def test_servo_holds_during_shear_and_the_box_balances(consolidated, tmp_path):
 
 @pytest.mark.parametrize("integral_steps", [0, 400])
 def test_step_change_of_target_converges_without_large_overshoot(consolidated, integral_steps):
-    """Target 20 -> 30 kPa, with the proportional (PFC) servo and with the integral part used
-    while shearing. Overshoot is measured on 100-step means (the stress of the packing, not
-    of single contacts) as a fraction of the step."""
+    """Target 20 -> 30 kPa, with the proportional (PFC) servo and with the settings used while
+    shearing. Overshoot is measured on 100-step means (the stress of the packing, not of
+    single contacts) as a fraction of the step."""
     box, servo = load(consolidated[0])
     new = 1.5 * TARGET
     servo.targetStress = new
-    servo.integralSteps = integral_steps
+    if integral_steps:
+        sb.servo_for_packed_sample(servo, integral_steps=integral_steps)
     window, history = [], []
     for _ in range(30000):
         O.step()

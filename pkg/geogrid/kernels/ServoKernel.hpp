@@ -34,9 +34,19 @@ namespace servo {
 	// form above). Under a steady deformation rate of the sample the proportional servo lags
 	// by e = v / G, which with stiff contacts and a soft sample is a sizeable fraction of the
 	// target; the integral part removes that lag. S is only accumulated while the plate
-	// touches the sample and the speed is not capped (no wind-up). Returns the speed; updates S.
+	// touches the sample (`touching`), the error is within 10 % of the target and the speed
+	// is not capped: large transients (approach, first contact, a change of target) are the
+	// proportional servo's alone, so that S cannot wind up. Returns the speed; updates S.
 	inline double plateSpeedPI(
-	        double measuredStress, double targetStress, double alpha, double area, double sumKn, double dt, double maxVelocity, double integralSteps,
+	        double  measuredStress,
+	        double  targetStress,
+	        double  alpha,
+	        double  area,
+	        double  sumKn,
+	        double  dt,
+	        double  maxVelocity,
+	        double  integralSteps,
+	        bool    touching,
 	        double& errorSum)
 	{
 		if (!(sumKn > 0)) return maxVelocity;
@@ -44,7 +54,7 @@ namespace servo {
 		const double G = gain(alpha, area, sumKn, dt);
 		if (!(integralSteps > 0)) return std::max(-maxVelocity, std::min(maxVelocity, G * e));
 		const double trial = G * (e + (errorSum + e) / integralSteps);
-		if (std::abs(trial) < maxVelocity) {
+		if (touching && std::abs(e) < 0.1 * std::abs(targetStress) && std::abs(trial) < maxVelocity) {
 			errorSum += e;
 			return trial;
 		}
@@ -54,9 +64,15 @@ namespace servo {
 	// Running estimate of the plate's contact stiffness [N/m]: any increase is taken at once
 	// (the gain must never be too large for the current stiffness: stability), a decrease
 	// is followed as a running mean over `memory` updates (>= 1; 1 follows it at once).
+	// With memory > 1, while the plate has no contact at all, the last estimate is kept: a
+	// plate that has lost its sample comes back at the speed at which the old contacts, were
+	// they all to close at once, would raise the stress by alpha of the error in one step
+	// (no impact). With memory 1 (PFC's form) the estimate is the current sum, and a plate
+	// without contact approaches at the cap, which compacts a loose cloud fastest.
 	inline double smoothedStiffness(double previous, double current, double memory)
 	{
-		if (current >= previous || previous <= 0) return current;
+		if (current >= previous || previous <= 0 || memory <= 1) return current;
+		if (current <= 0) return previous;
 		return previous + (current - previous) / memory;
 	}
 
