@@ -77,13 +77,15 @@ def measure(kind):
 
 print(f"bond-law cost: {side}x{side} = {side * side} spheres, {steps} steps, {repeats} repeats, "
       f"{O.numThreads} OpenMP thread(s)")
-best = {}
+import statistics
+
+times = {"ParallelBond": [], "CohesionMoment": []}
 for rep in range(repeats):
-    for kind in ("ParallelBond", "CohesionMoment"):
+    for kind in times:
         n, per, wall = measure(kind)
-        best[kind] = (n, min(per, best.get(kind, (0, math.inf))[1]))
+        times[kind].append(per)
         print(f"  repeat {rep}: {kind:15s} {n} bonds, InteractionLoop {per:7.1f} ns per bond-step, wall {wall:.2f} s")
-pb, coh = best["ParallelBond"][1], best["CohesionMoment"][1]
-print(f"Law2_ScGeom6D_ParallelBondPhys_ParallelBond:        {pb:7.1f} ns per bonded interaction per step")
-print(f"Law2_ScGeom6D_CohFrictPhys_CohesionMoment:          {coh:7.1f} ns per bonded interaction per step")
-print(f"ratio ParallelBond / CohesionMoment (best of {repeats}): {pb / coh:.3f}  (target <= 1.0)")
+for stat, f in (("best", min), ("median", statistics.median)):
+    pb, coh = f(times["ParallelBond"]), f(times["CohesionMoment"])
+    print(f"{stat:6s} of {repeats}: ParallelBond {pb:7.1f} ns, CohesionMoment {coh:7.1f} ns per bonded interaction "
+          f"per step; ratio {pb / coh:.3f}  (target <= 1.0)")

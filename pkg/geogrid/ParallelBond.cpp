@@ -178,7 +178,7 @@ bool Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(shared_ptr<IGeom>& ig, shar
 		const pb::PeakStresses peak = pb::peakStresses(loads, sec, strength.momentFactor);
 		phys->pbSigmaMax            = peak.sigma;
 		phys->pbTauMax              = peak.tau;
-		const pb::Failure f         = pb::checkFailure(peak, loads, sec, strength);
+		const pb::Failure f         = pb::checkFailure(peak, strength);
 		if (f == pb::Failure::none) {
 			phys->pbNormalForce   = loads.normalForce;
 			phys->pbShearForce    = loads.shearForce;

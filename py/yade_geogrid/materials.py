@@ -63,9 +63,3 @@ def make_material(p: LinearBondParameters, label=""):
                            pbTensileStrength=p.pb_tensile_Pa, pbCohesion=p.pb_cohesion_Pa,
                            pbFrictionAngle=p.pb_friction_angle_rad,
                            pbMomentFactor=p.pb_moment_factor, label=label)
-
-
-def wall_material(friction, label="walls"):
-    """Rigid-wall material: Table 2-3 wall stiffness, the given friction, never bonds."""
-    return ParallelBondMat(density=1000.0, frictionAngle=math.atan(friction), kn=WALL_STIFFNESS_N_M,
-                           ks=WALL_STIFFNESS_N_M, label=label)

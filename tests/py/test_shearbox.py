@@ -111,6 +111,8 @@ def test_servo_holds_during_shear_and_the_box_balances(consolidated, tmp_path):
         fm, ff, fp = sb.horizontal_forces(box)
         drive += -fm
         carried += ff + fp
+    print(f"shear 1 mm: mean plate stress {mean_sigma:.3f} kPa (target {TARGET / 1e3:g}); at rest: drive "
+          f"{drive / 100:.2f} N, fixed half + plate {carried / 100:.2f} N ({drive / carried - 1:+.2%})")
     assert carried > 0
     assert drive == pytest.approx(carried, rel=0.02)
     assert servo.measuredStress == pytest.approx(TARGET, rel=0.02)

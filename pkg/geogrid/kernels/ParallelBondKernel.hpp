@@ -112,9 +112,10 @@ namespace pbond {
 	inline void sinCos(double t, double& s, double& c)
 	{
 		if (std::abs(t) < 0.01) {
+			// (multiplications by the reciprocals: a division costs ~15 cycles of latency)
 			const double t2 = t * t;
-			s               = t * (1 - t2 / 6 * (1 - t2 / 20 * (1 - t2 / 42)));
-			c               = 1 - t2 / 2 * (1 - t2 / 12 * (1 - t2 / 30));
+			s               = t * (1 - t2 * (1.0 / 6) * (1 - t2 * (1.0 / 20) * (1 - t2 * (1.0 / 42))));
+			c               = 1 - t2 * 0.5 * (1 - t2 * (1.0 / 12) * (1 - t2 * (1.0 / 30)));
 		} else {
 			s = std::sin(t);
 			c = std::cos(t);
@@ -170,16 +171,18 @@ namespace pbond {
 	// Peak stresses on the bond periphery (tension positive for sigma):
 	//   sigma = -Fn/A + beta |Mb| R / I,   tau = |Fs|/A + beta |Mt| R / J.
 	struct PeakStresses {
-		double sigma = 0; // [Pa]
-		double tau   = 0; // [Pa]
+		double sigma       = 0; // [Pa]
+		double tau         = 0; // [Pa]
+		double compressive = 0; // normal stress Fn / A [Pa], compression positive
 	};
 	inline PeakStresses peakStresses(const Loads& l, const Section& s, double momentFactor)
 	{
-		// R / I = 4 / (A R) and R / J = 2 / (A R): two divisions instead of six.
-		const double invA = 1 / s.area, invAR = invA / s.radius;
+		// R / I = 4 / (A R), R / J = 2 / (A R) and 1 / A = R / (A R): one division.
+		const double invAR = 1 / (s.area * s.radius), invA = invAR * s.radius;
 		PeakStresses p;
-		p.sigma = -l.normalForce * invA + momentFactor * l.bendingMoment.norm() * 4 * invAR;
-		p.tau   = l.shearForce.norm() * invA + momentFactor * std::abs(l.twistMoment) * 2 * invAR;
+		p.compressive = l.normalForce * invA;
+		p.sigma       = -p.compressive + momentFactor * l.bendingMoment.norm() * 4 * invAR;
+		p.tau         = l.shearForce.norm() * invA + momentFactor * std::abs(l.twistMoment) * 2 * invAR;
 		return p;
 	}
 
@@ -195,15 +198,15 @@ namespace pbond {
 
 	// Tension is checked first (as PFC does): sigma >= sigma_c breaks in tension, else
 	// tau >= shear strength breaks in shear.
-	inline Failure checkFailure(const PeakStresses& p, const Loads& l, const Section& s, const Strength& st)
+	inline Failure checkFailure(const PeakStresses& p, const Strength& st)
 	{
 		if (p.sigma >= st.tensile) return Failure::tension;
-		if (p.tau >= shearStrength(st, l.normalForce / s.area)) return Failure::shear;
+		if (p.tau >= shearStrength(st, p.compressive)) return Failure::shear;
 		return Failure::none;
 	}
 	inline Failure checkFailure(const Loads& l, const Section& s, const Strength& st)
 	{
-		return checkFailure(peakStresses(l, s, st.momentFactor), l, s, st);
+		return checkFailure(peakStresses(l, s, st.momentFactor), st);
 	}
 
 	// Elastic strain energy stored in the bond [J].

@@ -49,10 +49,9 @@ namespace servo {
 	        bool    touching,
 	        double& errorSum)
 	{
-		if (!(sumKn > 0)) return maxVelocity;
+		if (!(sumKn > 0) || !(integralSteps > 0)) return plateSpeed(measuredStress, targetStress, alpha, area, sumKn, dt, maxVelocity);
 		const double e = targetStress - measuredStress;
 		const double G = gain(alpha, area, sumKn, dt);
-		if (!(integralSteps > 0)) return std::max(-maxVelocity, std::min(maxVelocity, G * e));
 		const double trial = G * (e + (errorSum + e) / integralSteps);
 		if (touching && std::abs(e) < 0.1 * std::abs(targetStress) && std::abs(trial) < maxVelocity) {
 			errorSum += e;
