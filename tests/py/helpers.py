@@ -2,9 +2,7 @@
 import math
 
 from yade import O, utils
-from yade.wrapper import PyRunner
-
-from yade_geogrid import bonds, materials
+from yade_geogrid import bonds, materials, shearbox
 
 
 def two_spheres(r1=1e-3, r2=1e-3, gap=0.0, params=materials.GEOGRID, dt_factor=0.1):
@@ -54,9 +52,7 @@ def rotate_rigidly(ids, axis, angle, steps, center=(0, 0, 0)):
                 s.vel, s.angVel = (0, 0, 0), (0, 0, 0)
         done[0] += 1
 
-    import builtins
-    builtins._geogrid_set_velocities = set_velocities
     newton = O.engines[-1]
-    O.engines = O.engines[:-1] + [PyRunner(command="_geogrid_set_velocities()", iterPeriod=1), newton]
+    O.engines = O.engines[:-1] + [shearbox.pyrunner(set_velocities, 1), newton]
     O.run(steps + 1, True)
     O.engines = O.engines[:-2] + [newton]
