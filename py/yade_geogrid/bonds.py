@@ -50,6 +50,15 @@ def bond_all(gap_factor=1.001):
     return count_bonds()
 
 
+def insert_before_integrator(engine):
+    """Insert `engine` into O.engines just before the NewtonIntegrator, which must be last
+    (as in every engine list this package builds). Returns the engine."""
+    if not O.engines or O.engines[-1].__class__.__name__ != "NewtonIntegrator":
+        raise ValueError("O.engines does not end with a NewtonIntegrator: insert the engine where it belongs by hand")
+    O.engines = O.engines[:-1] + [engine, O.engines[-1]]
+    return engine
+
+
 def count_bonds():
     """Number of intact parallel bonds in the scene."""
     return sum(1 for i in O.interactions if i.isReal and getattr(i.phys, "pbState", 0) == 3)

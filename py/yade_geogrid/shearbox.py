@@ -407,8 +407,8 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
                         every_m=record_every_m)
     rec(force=True)
     set_shear_velocity(box, velocity_m_s)
-    runner = pyrunner(rec, check_every, label="shearRecorder")
-    O.engines = O.engines[:-1] + [runner, O.engines[-1]]
+    from . import bonds
+    bonds.insert_before_integrator(pyrunner(rec, check_every, label="shearRecorder"))
     t0, it0 = time.time(), O.iter
     last_print = t0
     try:

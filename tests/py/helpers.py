@@ -52,7 +52,6 @@ def rotate_rigidly(ids, axis, angle, steps, center=(0, 0, 0)):
                 s.vel, s.angVel = (0, 0, 0), (0, 0, 0)
         done[0] += 1
 
-    newton = O.engines[-1]
-    O.engines = O.engines[:-1] + [shearbox.pyrunner(set_velocities, 1), newton]
+    bonds.insert_before_integrator(shearbox.pyrunner(set_velocities, 1))
     O.run(steps + 1, True)
-    O.engines = O.engines[:-2] + [newton]
+    O.engines = O.engines[:-2] + [O.engines[-1]]

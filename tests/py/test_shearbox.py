@@ -66,8 +66,7 @@ def test_plate_is_stable_from_first_contact(consolidated):
         if watch["loaded"] and not servo.touching:
             watch["lost"] += 1
 
-    newton = O.engines[-1]
-    O.engines = O.engines[:-1] + [sb.pyrunner(monitor, 1), newton]
+    bonds.insert_before_integrator(sb.pyrunner(monitor, 1))
     O.run(40000, True)
     print(f"re-approach: peak {watch['peak'] / TARGET:.3f} x target, steps without contact once loaded: "
           f"{watch['lost']}, final {servo.measuredStress / TARGET:.3f} x target")
