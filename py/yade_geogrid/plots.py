@@ -29,3 +29,105 @@ def shear_curves(records, out_png, title=""):
     fig.savefig(out_png, dpi=120)
     plt.close(fig)
     return out_png
+
+
+def fabric_evolution(records, out_png, title=""):
+    """Principal fabric values F11 >= F22 >= F33 against shear strain (the paper's Fig. 11).
+    `records`: list of (FabricTensorRecorder csv, label)."""
+    import numpy as np
+    from .micromechanics import read_fabric
+    fig, ax = plt.subplots(figsize=(6, 4))
+    styles = {"F11": "-", "F22": "--", "F33": ":"}
+    for k, (path, label) in enumerate(records):
+        d = read_fabric(path)
+        es = np.asarray(d["shear_strain"]) * 100
+        for comp, ls in styles.items():
+            ax.plot(es, d[comp], ls, color=f"C{k}", label=f"{label} {comp}")
+    ax.set_xlabel("shear strain $\\varepsilon_s$ (%)")
+    ax.set_ylabel("principal fabric value [-]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=max(1, len(records)))
+    if title:
+        ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=120)
+    plt.close(fig)
+    return out_png
+
+
+def polar_rose(snapshots, out_png, title=""):
+    """Polar histograms of contact normals with their Fourier fit (the paper's Fig. 12).
+    `snapshots`: list of (snapshot from micromechanics.read_polar, label). theta = 0 is
+    vertical (up), increasing clockwise towards +x (the shear direction, to the right)."""
+    import numpy as np
+    n = len(snapshots)
+    fig, axes = plt.subplots(1, n, figsize=(4 * n, 4), subplot_kw={"projection": "polar"}, squeeze=False)
+    for ax, (s, label) in zip(axes[0], snapshots):
+        w = np.radians(s["bin_width_deg"])
+        centres = np.radians(s["theta_min_deg"]) + w / 2
+        share = s["counts"] / max(s["counts"].sum(), 1) / w  # density E(theta) [1/rad]
+        ax.bar(centres, share, width=w, alpha=0.5, edgecolor="k", linewidth=0.3)
+        t = np.linspace(0, 2 * np.pi, 361)
+        a, tr = s["anisotropy"], np.radians(s["principal_direction_deg"])
+        ax.plot(t, (1 + a * np.cos(2 * (t - tr))) / (2 * np.pi), "r-", lw=1.5)
+        ax.plot([tr, tr + np.pi], [share.max()] * 2, "k--", lw=1)
+        ax.set_theta_zero_location("N")
+        ax.set_theta_direction(-1)
+        ax.set_yticklabels([])
+        ax.set_title(f"{label}\na = {a:.3f}, $\\theta_r$ = {s['principal_direction_deg']:.1f}°", fontsize=9)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=120)
+    plt.close(fig)
+    return out_png
+
+
+def force_profile(profiles, out_png, title=""):
+    """Mean contact force against height (the paper's Fig. 9). `profiles`: list of
+    (micromechanics.ForceProfile, label)."""
+    fig, ax = plt.subplots(figsize=(4.5, 5))
+    for prof, label in profiles:
+        ax.plot(prof.mean_force_N, prof.z_centre_m * 1000, marker="o", ms=3, label=label)
+    ax.set_xlabel("mean contact force (N)")
+    ax.set_ylabel("height (mm)")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    if title:
+        ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=120)
+    plt.close(fig)
+    return out_png
+
+
+def grid_strain_map(bond_strains, out_png, title="", field=None, component="exx"):
+    """Strain on the grid geometry (the paper's Fig. 10): every bond drawn at its reference
+    position coloured by its axial strain [%]; with `field` (micromechanics.StrainField)
+    the nodal `component` is contoured instead, on the spheres' reference positions."""
+    import numpy as np
+    from matplotlib.collections import LineCollection
+    fig, ax = plt.subplots(figsize=(6, 5))
+    mid, d, l0 = bond_strains.midpoint_m, bond_strains.direction, bond_strains.length_m
+    seg = np.stack([(mid - 0.5 * l0[:, None] * d)[:, :2], (mid + 0.5 * l0[:, None] * d)[:, :2]], axis=1) * 1000
+    if field is None:
+        lc = LineCollection(seg, array=bond_strains.strain * 100, cmap="viridis", linewidths=2)
+        ax.add_collection(lc)
+        fig.colorbar(lc, ax=ax, label="bond axial strain (%)")
+        avg = f"mean {bond_strains.average * 100:.3f} %, max {bond_strains.maximum * 100:.3f} %"
+    else:
+        v = getattr(field, component) * 100
+        ok = np.isfinite(v)
+        ax.add_collection(LineCollection(seg, colors="0.8", linewidths=0.5))
+        sc = ax.scatter(field.positions_m[ok, 0] * 1000, field.positions_m[ok, 1] * 1000, c=v[ok], s=4, cmap="viridis")
+        fig.colorbar(sc, ax=ax, label=f"$\\varepsilon_{{{component[1:]}}}$ (%)")
+        avg = f"area mean {field.area_average(component) * 100:.3f} %, max {field.maximum(component) * 100:.3f} %"
+    ax.autoscale()
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_title((title + "\n" if title else "") + avg, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=120)
+    plt.close(fig)
+    return out_png

@@ -91,3 +91,30 @@ TEST(Polar, PlaneAngleFromVerticalTowardsShearDirection)
 	EXPECT_NEAR(planeAngle(Vec3(0, 5, -1), z, x), pi, 1e-15); // y is out of the plane
 	EXPECT_NEAR(planeAngle(Vec3(-1, 0, 1), z, x), 7 * pi / 4, 1e-15);
 }
+
+TEST(Polar, ForceWeightedHistogramRecoversTheWeightsAnisotropy)
+{
+	// Uniformly spread directions weighted by f(theta) = 1 + b cos 2 (theta - phi): the
+	// weighted histogram is proportional to f, so its fit gives b and phi back. Angles are
+	// a fine regular grid (7200 per turn, offset so that none lies on a bin edge), so the
+	// only error is the discretisation: O(1e-4) in b against the exact integral.
+	const double b = 0.3, phi = 0.4;
+	std::vector<double> angles, weights;
+	for (int i = 0; i < 7200; ++i) {
+		const double t = (i + 0.5) * 2 * pi / 7200;
+		angles.push_back(t);
+		weights.push_back(1 + b * std::cos(2 * (t - phi)));
+	}
+	const double w = 10 * pi / 180;
+	const auto   h = polarHistogram(angles, weights, w);
+	double       total = 0, wsum = 0;
+	for (double x : h)
+		total += x;
+	for (double x : weights)
+		wsum += x;
+	EXPECT_NEAR(total, 2 * wsum, 1e-9 * wsum);
+	const FourierFit f = fitFourier(h, w);
+	EXPECT_NEAR(f.anisotropy, b, 1e-4);
+	EXPECT_NEAR(f.principalDirection, phi, 1e-4);
+	EXPECT_THROW(polarHistogram(angles, { 1.0 }, w), std::invalid_argument);
+}

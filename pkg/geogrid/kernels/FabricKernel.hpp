@@ -58,24 +58,31 @@ namespace fabric {
 
 	// Histogram over the full circle with bins of `binWidth` [rad] (must divide 2 pi); each
 	// normal is counted in both directions (theta and theta + pi), as contact normals have
-	// no sign. Returns counts per bin; bin k covers [k w, (k + 1) w).
-	inline std::vector<double> polarCounts(const std::vector<double>& angles, double binWidth)
+	// no sign, with weight `weights[i]` (empty: 1 each). Bin k covers [k w, (k + 1) w).
+	inline std::vector<double> polarHistogram(const std::vector<double>& angles, const std::vector<double>& weights, double binWidth)
 	{
-		const double m = 2 * pi / binWidth;
+		const double m  = 2 * pi / binWidth;
 		const int    nb = int(std::lround(m));
-		if (!(binWidth > 0) || std::abs(m - nb) > 1e-9) rejectValue("polar histogram", "binWidth", binWidth, "a bin width dividing 2 pi");
+		if (!(binWidth > 0) || nb < 2 || std::abs(m - nb) > 1e-9)
+			rejectValue("polar histogram", "binWidth", binWidth, "a bin width [rad] dividing 2 pi at least twice");
+		if (!weights.empty() && weights.size() != angles.size())
+			rejectValue("polar histogram", "weights.size()", double(weights.size()), "one weight per angle (" + std::to_string(angles.size()) + ")");
 		std::vector<double> c(nb, 0.0);
-		for (double t : angles) {
-			for (double u : { t, t + pi }) {
+		for (size_t i = 0; i < angles.size(); ++i) {
+			const double w = weights.empty() ? 1.0 : weights[i];
+			for (double u : { angles[i], angles[i] + pi }) {
 				u = std::fmod(u, 2 * pi);
 				if (u < 0) u += 2 * pi;
 				int k = int(u / binWidth);
 				if (k >= nb) k = nb - 1;
-				c[k] += 1;
+				c[k] += w;
 			}
 		}
 		return c;
 	}
+
+	// Counts per bin (unit weights): see polarHistogram.
+	inline std::vector<double> polarCounts(const std::vector<double>& angles, double binWidth) { return polarHistogram(angles, {}, binWidth); }
 
 	struct FourierFit {
 		double anisotropy         = 0; // a [-]
