@@ -62,6 +62,7 @@ namespace {
 		p.ktw                     = p.pbKs * s.polar;
 		p.frameNormal             = g.normal;
 		p.prevOverlap             = g.penetrationDepth;
+		p.linearRefOverlap        = std::max(g.penetrationDepth, Real(0));
 	}
 } // namespace
 
@@ -160,8 +161,9 @@ bool Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(shared_ptr<IGeom>& ig, shar
                 s1->vel, s1->angVel, s1->pos, s2->vel + vel2Shift, s2->angVel, s2->pos + pos2Shift, geom->contactPoint, n, dt);
 
 	// Linear part: no tension, Coulomb-capped incremental shear.
-	const Real linearFn = pb::linearNormalForce(phys->linearKn, overlap);
-	if (overlap > 0) pb::updateLinearShear(phys->linearShearForce, dUs, phys->linearKs, linearFn, phys->tangensOfFrictionAngle);
+	const Real linearOverlap = overlap - phys->linearRefOverlap;
+	const Real linearFn      = pb::linearNormalForce(phys->linearKn, linearOverlap);
+	if (linearOverlap > 0) pb::updateLinearShear(phys->linearShearForce, dUs, phys->linearKs, linearFn, phys->tangensOfFrictionAngle);
 	else
 		phys->linearShearForce = Vector3r::Zero();
 

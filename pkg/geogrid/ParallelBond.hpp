@@ -79,6 +79,7 @@ public:
 		((Vector3r, linearShearForce, Vector3r::Zero(), , "Shear force of the linear (frictional) part on body 2 [N]."))
 		((Vector3r, frameNormal, Vector3r::Zero(), , "Contact normal at the last update; the stored shear forces and bending moment are carried from it to the current normal [-]."))
 		((Real, prevOverlap, 0, , "Overlap (penetration depth) at the last update [m]; its increase drives the bond normal force."))
+		((Real, linearRefOverlap, 0, , "Overlap at which the linear part carries no load [m]: the overlap of the pair when it was bonded (a bonded pair starts stress-free in both parts, as PFC's incremental linear mode; spheres of a grid may overlap by design), 0 for a pair never bonded. The linear normal force is k_n·max(overlap − linearRefOverlap, 0)."))
 		,
 		createIndex();
 	);
@@ -113,7 +114,7 @@ public:
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS(Law2_ScGeom6D_ParallelBondPhys_ParallelBond, LawFunctor,
 		"Linear + parallel-bond contact law (PFC3D 'linearpbond'; Potyondy & Cundall 2004, Int. J. Rock Mech. Min. Sci. 41, "
-		"1329-1364; strength form of PFC 5, with c̄ + σ tan φ̄ shear strength). Linear part: F_n = k_n·max(overlap, 0), "
+		"1329-1364; strength form of PFC 5, with c̄ + σ tan φ̄ shear strength). Linear part: F_n = k_n·max(overlap − overlap at bonding, 0) (:yref:`linearRefOverlap<ParallelBondPhys.linearRefOverlap>`), "
 		"incremental shear δF_s = −k_s δU_s capped by μF_n, no tension. Bond part (while pbState = 3), incrementally: "
 		"ΔF̄n = k̄nĀΔUn, ΔF̄s = −k̄sĀΔUs, ΔM̄t = −k̄sJ̄Δθt, ΔM̄b = −k̄nĪΔθb with Δθ = (ω2 − ω1)Δt; the stored shear force and "
 		"bending moment are carried with the contact frame by exact rotations (objective under rigid-body motion). ΔUs is the "

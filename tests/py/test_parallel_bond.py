@@ -91,9 +91,24 @@ def test_linear_part_adds_when_overlapping():
     i = O.interactions[a, b]
     d = 1e-7
     move(b, vel=(-d / (100 * O.dt), 0, 0), steps=100)
-    lin = P.kn_N_m / 2 * 2e-7   # two bodies' kn in series times the total overlap
+    lin = P.kn_N_m / 2 * d   # two bodies' kn in series times the overlap gained since bonding
+    assert i.phys.linearRefOverlap == pytest.approx(1e-7, rel=1e-6)
     assert i.phys.pbNormalForce == pytest.approx(P.pb_kn_Pa_m * A * d, rel=1e-6)
     assert i.phys.normalForce[0] == pytest.approx(lin + P.pb_kn_Pa_m * A * d, rel=1e-6)
+
+
+def test_pair_bonded_while_overlapping_starts_stress_free():
+    """Grid spheres overlap by design: bonded, they are at rest without load, and pulled apart
+    (while still overlapping) only the bond resists."""
+    a, b = two_spheres(R, R, gap=-0.4 * R)
+    assert bonds.bond_all() == 1
+    i = O.interactions[a, b]
+    O.run(10, True)
+    assert i.phys.normalForce.norm() == 0 and O.forces.f(b).norm() == 0
+    d = 1e-7
+    move(b, vel=(d / (100 * O.dt), 0, 0), steps=100)
+    assert i.geom.penetrationDepth > 0.39 * R          # still overlapping
+    assert i.phys.normalForce[0] == pytest.approx(-P.pb_kn_Pa_m * A * d, rel=1e-6)
 
 
 def _local_loads(i):
