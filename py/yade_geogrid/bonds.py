@@ -17,7 +17,7 @@ def engines(damping=0.0, gravity=(0, 0, 0), extra=()):
     """
     return [
         ForceResetter(),
-        InsertionSortCollider([Bo1_Sphere_Aabb(label="bo1s"), Bo1_Box_Aabb()]),
+        InsertionSortCollider([Bo1_Sphere_Aabb(label="bo1s"), Bo1_Box_Aabb()], label="collider"),
         InteractionLoop(
             [Ig2_Sphere_Sphere_ScGeom6D(updateRotations=False, label="ig2ss"), Ig2_Box_Sphere_ScGeom6D()],
             [Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys(label="ip2pb")],

@@ -167,6 +167,25 @@ def horizontal_forces(box: ShearBox):
     return moving, fixed, f(box.plate)[0]
 
 
+def boundary_stresses(box: ShearBox):
+    """Normal stresses [Pa, compression positive] the sample exerts on the boundaries, from the
+    last step's forces: 'base', 'plate' (over L*W), 'x' and 'y' (mean of the two opposite
+    walls of both halves over the wetted area W*h or L*h, h the sample height), and 'mean'
+    (their mean (s_x + s_y + (s_base + s_plate) / 2) / 3)."""
+    g = box.geometry
+    f = O.forces.f
+    h = box.plate_bottom_z()
+    lower, upper = box.lower, box.upper
+    xw = [lower[1], lower[2], upper[0], upper[1]]
+    yw = [lower[3], lower[4], upper[2], upper[3]]
+    # walls at the low side are pushed towards -x (-y), those at the high side towards +x (+y)
+    sx = (sum(f(i)[0] for i in xw[1::2]) - sum(f(i)[0] for i in xw[0::2])) / 2 / (g.width_m * h)
+    sy = (sum(f(i)[1] for i in yw[1::2]) - sum(f(i)[1] for i in yw[0::2])) / 2 / (g.length_m * h)
+    base = -f(lower[0])[2] / g.area_m2
+    plate = f(box.plate)[2] / g.area_m2
+    return dict(base=base, plate=plate, x=sx, y=sy, mean=(sx + sy + (base + plate) / 2) / 3)
+
+
 def inertial_number(shear_velocity_m_s, d50_m, density_kg_m3, normal_stress_Pa, band_thickness_d50=10.0):
     """I = gamma_dot d50 sqrt(rho / sigma_n), with gamma_dot = v / (band_thickness_d50 * d50),
     the shear rate across a shear band of that many grain diameters (default 10)."""

@@ -1,0 +1,81 @@
+"""What a full-size sample costs, from a measured sub-volume.
+
+The full box of a preset is only counted (its grains are drawn, which is fast). A cube of
+the same grains, `sub_box_m` on a side, is then generated (placement and growth as in
+subballast.build_sample), and measured: resident memory per sphere after the contacts
+exist, wall time per step per sphere, and YADE's stable time step. Memory and cost per step
+are extrapolated linearly in the number of spheres (cost per sphere-step is constant when
+contacts per sphere are: the same grains at the same density).
+"""
+import json
+import math
+import os
+import time
+
+import numpy as np
+
+from . import subballast
+
+
+def _rss_bytes():
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) * 1024
+    raise RuntimeError("VmRSS not found in /proc/self/status")
+
+
+def count(p, geometry, seed):
+    shapes = subballast.grain_shapes(p.spheres_per_clump)
+    g = geometry
+    grains = subballast.draw_sample(p, g.length_m * g.width_m * g.height_m, shapes, np.random.default_rng(seed))
+    return len(grains), sum(len(shapes[gr.shape].radii) for gr in grains)
+
+
+def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.04, timed_steps=300, shear_velocity_m_s=None):
+    """Counts of the full sample and its measured-and-extrapolated memory and cost."""
+    from yade import O
+    from . import shearbox as sb
+    full = sb.BoxGeometry()
+    n_clumps, n_spheres = count(p, full, seed)
+    O.reset()
+    sub = sb.BoxGeometry(length_m=sub_box_m, width_m=sub_box_m, height_m=sub_box_m, headroom_m=0.02)
+    rss0 = _rss_bytes()
+    box = sb.build_box(sub)
+    t0 = time.time()
+    sample = subballast.build_sample(box, p, seed=seed, stop_after="grow")
+    O.timingEnabled = False
+    t1 = time.time()
+    O.run(timed_steps, True)
+    per_step = (time.time() - t1) / timed_steps
+    rss = _rss_bytes() - rss0
+    n_sub = sample.n_spheres
+    d50 = p.curve.size_at(50) / 1000
+    v = shear_velocity_m_s or _quasi_static_velocity(d50, p.params.density_kg_m3)
+    steps_30mm = 0.03 / (v * O.dt)
+    cost_full = per_step * n_spheres / n_sub
+    report = dict(
+        preset=p.name, seed=seed, n_clumps=n_clumps, n_spheres=n_spheres,
+        sub_volume=dict(edge_m=sub_box_m, n_clumps=sample.summary["n_clumps"], n_spheres=n_sub,
+                        n_contacts=sum(1 for I in O.interactions if I.isReal), seconds_per_step=per_step,
+                        rss_bytes=rss, build_seconds=t1 - t0, threads=O.numThreads),
+        memory_bytes_per_sphere=rss / n_sub,
+        estimated_memory_GB=rss / n_sub * n_spheres / 1e9,
+        estimated_seconds_per_step=cost_full,
+        timestep_s=O.dt,
+        quasi_static_shear_velocity_m_s=v,
+        steps_for_30mm=steps_30mm,
+        estimated_hours_for_30mm=steps_30mm * cost_full / 3600,
+        note="linear extrapolation in the number of spheres from the measured sub-volume; the shear velocity keeps "
+             "the inertial number at 1e-3 (shearbox.inertial_number, shear band 10 d50)",
+    )
+    if out_dir:
+        os.makedirs(out_dir, exist_ok=True)
+        with open(os.path.join(out_dir, "estimate.json"), "w") as fh:
+            json.dump(report, fh, indent=1)
+    return report
+
+
+def _quasi_static_velocity(d50_m, density, normal_stress_Pa=6.7e3, inertial_number=1e-3, band_d50=10.0):
+    # I = (v / (band d50)) d50 sqrt(rho / sigma)  =>  v = I band sqrt(sigma / rho)
+    return inertial_number * band_d50 * math.sqrt(normal_stress_Pa / density)

@@ -1,0 +1,523 @@
+"""The subballast sample: grains of the nine clump shapes sized to the gradation, placed at
+random in the split box, compacted and relaxed.
+
+Procedure (the paper's §3.4 steps 2 and 4; the method of compaction is this package's):
+1. sizes are drawn so that the sample's mass follows the truncated gradation (gradation.py),
+   each grain taking one of the nine shapes at random; the sample's total mass is that of
+   the box volume at `fill_solid_fraction` (see below);
+2. the grains are placed at random orientations and non-overlapping positions (random
+   sequential addition of their bounding spheres) at a reduced scale `start_scale`, in the
+   box (below the loading plate, which starts at the box's top);
+3. growth: with friction off, the grains are grown homothetically (YADE's growParticles,
+   which scales clump members and masses) back to their true size over `growth_steps` steps,
+   fast while the grains are loose and slowing to zero at full size (the scale follows
+   1 - (1 - s0)(1 - t/T)^2), under gravity, with the loading plate servo-controlled at
+   `compaction_stress_Pa` (growth pauses while the plate stress exceeds five times that), so that
+   the sample finds its own volume; the grains' velocities are zeroed every
+   `quench_interval` steps (local damping acts on forces, so grains thrown apart by the growth
+   would otherwise fly about as a gas);
+4. compaction: still frictionless (frictionless grains reach their densest random state),
+   at the compaction stress, until the plate moves less than `settle_drift` x H in 1000
+   steps or for at most `compaction_max_steps` (frictionless packings creep slowly towards
+   random close packing; the summary says which ended it);
+5. friction restored (Table 3: mu = 0.85) on every contact, still under the compaction
+   stress, until the plate stops (same drift criterion);
+6. relaxation of the locked-in stresses at constant unit weight: the plate is held where it
+   is and the sample cycled until the clumps' unbalanced-force ratio (unbalanced_force_ratio)
+   is below `relax_unbalanced` (0.02) and the mean stress on the box's boundaries
+   (shearbox.boundary_stresses) changed by less than `relax_tolerance` (2 %) at
+   `relax_checks` (2) successive checks 500 steps apart.
+
+Unit weight. The brief's gamma_d = 18.5 kN/m^3 with Table 3's solid density 2350 kg/m^3
+means a solid fraction of 18.5e3 / (2350 x 9.81) = 0.80, which no packing of these grains
+(truncated at 2.5 mm, no fines) reaches: random packings of angular grains stay near 0.6.
+The mass is never adjusted to meet it: the sample is filled for `fill_solid_fraction`,
+compacted as densely as the procedure above allows, and the achieved unit weight and
+porosity are reported next to the target.
+
+Mass properties of every clump come from the exact integration of the union of its spheres
+(clumps.union_mass_properties), set with ClumpInertia.
+"""
+import json
+import math
+import os
+import time
+from dataclasses import dataclass, asdict, field
+from typing import Optional
+
+import numpy as np
+
+from . import clumps, gradation, materials
+
+G = 9.81
+TARGET_UNIT_WEIGHT_KN_M3 = 18.5
+#: groupMask of grains (YADE's default): the grid bodies add micromechanics.GRID_MASK
+GRAIN_MASK = 1
+
+
+@dataclass(frozen=True)
+class SamplePreset:
+    """What a sample is made of and how it is prepared."""
+    name: str
+    curve: gradation.Gradation
+    spheres_per_clump: Optional[int]  # None: every sphere of each template (25-50)
+    description: str
+    fill_solid_fraction: float = 0.60
+    start_scale: float = 0.6
+    growth_steps: int = 4000            # steps over which the grains grow from start_scale to 1
+    growth_interval: int = 5            # steps between growth increments
+    quench_interval: int = 50           # growth: grain velocities zeroed this often
+    compaction_stress_Pa: float = 20e3
+    plate_velocity_m_s: float = 0.5     # speed cap of the plate's servo during growth and compaction
+    settle_drift: float = 1e-4          # compaction ends when the plate moves < this x H per 1000 steps,
+    compaction_max_steps: int = 3000    # or after this many steps
+    relax_unbalanced: float = 0.02      # relaxation: clumps' unbalanced-force ratio below this, and
+    relax_tolerance: float = 0.02       # ... mean boundary stress steady within this fraction,
+    relax_checks: int = 2               # ... at this many successive checks 500 steps apart
+    relax_max_steps: int = 100_000
+    damping: float = 0.7
+    params: materials.LinearBondParameters = materials.SUBBALLAST
+
+
+PRESETS = {
+    "paper": SamplePreset(
+        "paper", gradation.truncated_curve(), None,
+        "the paper's grains: 2.5-19 mm on the truncated lab curve, 25-50 spheres per clump"),
+    "quick": SamplePreset(
+        "quick", gradation.truncated_curve().scaled(4.0, d_max_mm=50.0), 6,
+        "coarsened: the truncated curve with every size x4 (10-50 mm, cut at 50 mm), "
+        "the first 6 spheres of each template"),
+}
+
+
+def preset(name):
+    if name not in PRESETS:
+        raise ValueError(f"preset {name!r} is unknown: expected one of {', '.join(sorted(PRESETS))}")
+    return PRESETS[name]
+
+
+@dataclass
+class GrainShape:
+    """A template at a given sphere count: unit sieve size, centroid origin, principal axes."""
+    name: str
+    centres: np.ndarray
+    radii: np.ndarray
+    volume: float              # [unit^3]
+    principal_inertia: np.ndarray  # unit density [unit^5]
+    frame: np.ndarray          # rotation from the principal frame to the template frame
+    bounding_radius: float
+
+    @classmethod
+    def of(cls, template: clumps.ShapeTemplate, k=None):
+        c, r = template.first(k)
+        mp = clumps.union_mass_properties(c, r)
+        w, v = mp.principal()
+        if np.linalg.det(v) < 0:
+            v[:, 2] = -v[:, 2]
+        c = c - mp.centroid
+        return cls(template.name, c, r, mp.volume, w, v, float((np.linalg.norm(c, axis=1) + r).max()))
+
+
+def grain_shapes(spheres_per_clump=None, library=None):
+    lib = clumps.load_library() if library is None else library
+    return [GrainShape.of(t, spheres_per_clump) for t in lib]
+
+
+@dataclass
+class Grain:
+    shape: int          # index into the shapes
+    size_m: float       # sieve size (intermediate dimension)
+
+
+def draw_sample(p: SamplePreset, box_volume_m3, shapes, rng):
+    """Grains for one sample: the mass of box_volume_m3 at p.fill_solid_fraction, following
+    p.curve by mass (see gradation.draw_grains)."""
+    rho = p.params.density_kg_m3
+    total = rho * p.fill_solid_fraction * box_volume_m3
+
+    def new_grain(d_mm, rng):
+        k = int(rng.integers(len(shapes)))
+        return rho * shapes[k].volume * (d_mm / 1000) ** 3, k
+
+    return [Grain(k, d / 1000) for d, k in gradation.draw_grains(p.curve, total, new_grain, rng)]
+
+
+def _random_rotation(rng):
+    q = rng.normal(size=4)
+    q /= np.linalg.norm(q)
+    w, x, y, z = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def place(grains, shapes, lo, hi, scale, rng, tries=200):
+    """Random non-overlapping centres and rotations for the grains at `scale` x their size,
+    inside the box lo..hi [m] (random sequential addition of bounding spheres, largest
+    first). Returns a list of (centre, rotation) in the grains' order."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    radii = np.array([shapes[g.shape].bounding_radius * g.size_m * scale for g in grains])
+    cell = 2 * radii.max()
+    dims = np.maximum(1, np.ceil((hi - lo) / cell).astype(int))
+    buckets = {}
+    centres = np.zeros((len(grains), 3))
+    out = [None] * len(grains)
+    offsets = [(dx, dy, dz) for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1)]
+    for i in np.argsort(-radii):
+        r = radii[i]
+        cands = rng.uniform(lo + r, hi - r, size=(tries, 3))
+        placed = False
+        for c in cands:
+            key = tuple(np.minimum(((c - lo) / cell).astype(int), dims - 1))
+            near = [j for o in offsets for j in buckets.get((key[0] + o[0], key[1] + o[1], key[2] + o[2]), ())]
+            if near:
+                near = np.array(near)
+                if (((centres[near] - c) ** 2).sum(axis=1) < (r + radii[near]) ** 2).any():
+                    continue
+            centres[i] = c
+            out[i] = (c, _random_rotation(rng))
+            buckets.setdefault(key, []).append(i)
+            placed = True
+            break
+        if not placed:
+            raise RuntimeError(f"could not place grain {i} (bounding radius {r * 1e3:.2f} mm) after {tries} tries: "
+                               f"the cloud is too dense; lower start_scale or raise BoxGeometry.headroom_m")
+    return out
+
+
+def create_clumps(grains, shapes, placements, scale, material, params):
+    """Clumps in the scene at `scale` x their size with exact mass properties. Returns
+    (clump ids, member ids per clump)."""
+    from yade import O, Quaternion, Vector3, Matrix3, utils
+    from yade.wrapper import ClumpInertia
+    rho = params.density_kg_m3
+    cids, members = [], []
+    for g, (c, rot) in zip(grains, placements):
+        s = shapes[g.shape]
+        d = g.size_m * scale
+        pos = c[None, :] + (s.centres * d) @ rot.T
+        bodies = [utils.sphere(tuple(p), float(r * d), material=material) for p, r in zip(pos, s.radii)]
+        for b in bodies:
+            b.groupMask = GRAIN_MASK
+        cid, ids = O.bodies.appendClumped(bodies, discretization=0)
+        frame = rot @ s.frame
+        m = Matrix3(*frame.ravel())
+        ClumpInertia.set(cid, Vector3(*c), Quaternion(m), rho * s.volume * d ** 3,
+                         Vector3(*(rho * s.principal_inertia * d ** 5)))
+        cids.append(cid)
+        members.append(ids)
+    return cids, members
+
+
+@dataclass
+class Sample:
+    """A prepared sample: the box, its grains and what was measured."""
+    preset: str
+    seed: int
+    clump_ids: list
+    sizes_m: list
+    shapes: list
+    n_spheres: int
+    summary: dict = field(default_factory=dict)
+
+
+def check_calm(ids, stage, max_speed_m_s=20.0):
+    """Raise if any body's speed is not finite or above max_speed_m_s: the stage blew up
+    (growth is brisk by design; grains of a few m/s are damped out in the next stages)."""
+    from yade import O
+    fast = [i for i in ids if not math.isfinite(O.bodies[i].state.vel.norm()) or O.bodies[i].state.vel.norm() > max_speed_m_s]
+    if fast:
+        v = O.bodies[fast[0]].state.vel.norm()
+        raise RuntimeError(f"{stage}: {len(fast)} grains move faster than {max_speed_m_s} m/s (e.g. #{fast[0]} at {v:.3g} m/s): "
+                           "the stage was unstable; use more growth_steps")
+    return True
+
+
+def unbalanced_force_ratio(clump_ids, gravity=(0, 0, -G)):
+    """Mean |resultant force| on the clumps (their members' contact forces plus weight) over the
+    mean contact-force magnitude. (YADE's utils.unbalancedForce() counts a clump's weight
+    alone when it is called between steps, as the clump's own force slot is then empty.)"""
+    from yade import O, Vector3
+    gv = Vector3(*gravity)
+    f = O.forces.f
+    res = [(sum((f(m) for m in O.bodies[c].shape.members.keys()), Vector3(0, 0, 0)) + O.bodies[c].state.mass * gv).norm()
+           for c in clump_ids]
+    contact = [(I.phys.normalForce + I.phys.shearForce).norm() for I in O.interactions if I.isReal]
+    mean_contact = sum(contact) / len(contact) if contact else 0.0
+    return (sum(res) / len(res)) / mean_contact if mean_contact > 0 else math.inf
+
+
+def kinetic_energy(clump_ids):
+    """Translational and rotational kinetic energy of the clumps [J] (principal frame)."""
+    from yade import O
+    e = 0.0
+    for c in clump_ids:
+        st = O.bodies[c].state
+        w = st.ori.conjugate() * st.angVel  # spin in the principal frame
+        e += 0.5 * st.mass * st.vel.squaredNorm() + 0.5 * sum(st.inertia[k] * w[k] ** 2 for k in range(3))
+    return e
+
+
+def set_grain_friction(material_id, friction):
+    """Friction of the grain material and of every existing contact it takes part in."""
+    from yade import O
+    mat = O.materials[material_id]
+    mat.frictionAngle = math.atan(friction)
+    for I in O.interactions:
+        if not I.isReal:
+            continue
+        m1, m2 = O.bodies[I.id1].material, O.bodies[I.id2].material
+        I.phys.tangensOfFrictionAngle = math.tan(min(m1.frictionAngle, m2.frictionAngle))
+
+
+def unit_weight(box, clump_ids):
+    """(unit weight [kN/m^3], porosity [-], sample height [m]) from the clumps' masses and the
+    plate's position: gamma = M g / (L W H), n = 1 - (M / rho) / (L W H)."""
+    from yade import O
+    g = box.geometry
+    h = box.plate_bottom_z()
+    mass = sum(O.bodies[i].state.mass for i in clump_ids)
+    rho = O.bodies[O.bodies[clump_ids[0]].shape.members.keys().__iter__().__next__()].material.density
+    v = g.length_m * g.width_m * h
+    return mass * G / v / 1e3, 1 - mass / rho / v, h
+
+
+def sieve_sizes_from_scene(clump_ids):
+    """Sieve size (intermediate principal dimension) of each clump recomputed from its
+    members' current positions and radii."""
+    from yade import O
+    out = []
+    for cid in clump_ids:
+        ids = list(O.bodies[cid].shape.members.keys())
+        c = np.array([tuple(O.bodies[i].state.pos) for i in ids])
+        r = np.array([O.bodies[i].shape.radius for i in ids])
+        mp = clumps.union_mass_properties(c, r, columns=60)
+        _, axes = mp.principal()
+        out.append(sorted(clumps.principal_dimensions(c - mp.centroid, r, axes))[1])
+    return np.array(out)
+
+
+def _progress_printer(label, t0):
+    def show(it, stress, ub):
+        print(f"  {label}: step {it}  plate stress {stress / 1e3:7.2f} kPa  unbalanced {ub:.3f}  "
+              f"{time.time() - t0:6.0f} s", flush=True)
+    return show
+
+
+def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop_after=None):
+    """Generate, compact and relax a sample in the box of the current scene (see the module
+    doc). Returns a Sample whose summary holds the figures of each stage.
+    stop_after: 'place' or 'grow' to stop early (tests)."""
+    from yade import O, utils
+    from . import bonds, shearbox as sb
+    t0 = time.time()
+    rng = np.random.default_rng(seed)
+    shapes = grain_shapes(p.spheres_per_clump, library)
+    g = box.geometry
+    grains = draw_sample(p, g.length_m * g.width_m * g.height_m, shapes, rng)
+    mat = O.materials.append(materials.make_material(p.params.replace(friction=0.0), label="grains"))
+    top = g.height_m
+    placements = place(grains, shapes, (0, 0, 0), (g.length_m, g.width_m, top), p.start_scale, rng)
+    cids, members = create_clumps(grains, shapes, placements, p.start_scale, O.materials[mat], p.params)
+    n_spheres = sum(len(m) for m in members)
+    sample = Sample(p.name, seed, cids, [gr.size_m for gr in grains], [shapes[gr.shape].name for gr in grains], n_spheres)
+    s = sample.summary
+    s.update(preset=p.name, seed=seed, n_clumps=len(cids), n_spheres=n_spheres,
+             spheres_per_clump=p.spheres_per_clump or "all", place_seconds=time.time() - t0)
+    if progress:
+        print(f"sample '{p.name}' seed {seed}: {len(cids)} clumps, {n_spheres} spheres placed "
+              f"in {s['place_seconds']:.1f} s", flush=True)
+    if stop_after == "place":
+        return sample
+    # growth under the compaction stress, frictionless
+    plate = O.bodies[box.plate]
+    # the plate starts just above the highest grain: at its speed cap it would otherwise strike the
+    # loose cloud like a hammer after a long free approach
+    highest = max(c[2] + shapes[gr.shape].bounding_radius * gr.size_m * p.start_scale for gr, (c, _) in zip(grains, placements))
+    plate.state.pos = (plate.state.pos[0], plate.state.pos[1], highest + plate.shape.extents[2] + 1e-4)
+    servo = sb.normal_stress_servo(box, p.compaction_stress_Pa, max_velocity_m_s=p.plate_velocity_m_s)
+    O.engines = sb.engines(box, servo, damping=p.damping, gravity=(0, 0, -G))
+    O.dt = 1e-7
+    O.step()
+    scale = [p.start_scale]
+
+    held = [0]
+    done = [0]  # growth steps taken
+    collider = bonds.labelled("collider")
+
+    def grow():
+        if scale[0] >= 1.0:
+            return
+        if servo.measuredStress > 5 * servo.targetStress:  # let the plate make room first
+            held[0] += 1
+            return
+        done[0] += p.growth_interval
+        t = min(1.0, done[0] / p.growth_steps)
+        target = 1.0 - (1.0 - p.start_scale) * (1.0 - t) ** 2  # fast while loose, slowing to 0 at the end
+        f = target / scale[0]
+        if f > 1:
+            utils.growParticles(f, updateMass=True, dynamicOnly=True)
+            scale[0] = target if t < 1 else 1.0
+            # the collider reruns only when bodies have moved by its Verlet distance; grown
+            # bodies must have their bounds refreshed now or new contacts are missed
+            collider()
+
+    def quench():
+        for i in cids:
+            st = O.bodies[i].state
+            st.vel = st.angVel = (0, 0, 0)
+
+    bonds.insert_before_integrator(sb.pyrunner(grow, p.growth_interval, label="growth"))
+    bonds.insert_before_integrator(sb.pyrunner(quench, p.quench_interval, label="quench"))
+    t1 = time.time()
+    it0 = O.iter
+    while scale[0] < 1.0 - 1e-12:
+        O.run(1000, True)
+        if progress:
+            print(f"  growth: step {O.iter}  scale {scale[0]:.3f}  plate {box.plate_bottom_z() * 1e3:.1f} mm  "
+                  f"stress {servo.measuredStress / 1e3:.2f} kPa  dt {O.dt:.2e} s  {time.time() - t0:6.0f} s", flush=True)
+    O.engines = [e for e in O.engines if getattr(e, "label", "") not in ("growth", "quench")]
+    check_calm(cids, "growth")
+    s.update(growth_steps=O.iter - it0, growth_seconds=time.time() - t1, growth_held=held[0])
+    if stop_after == "grow":
+        return sample
+    # compaction: frictionless, at the compaction stress, until the plate stops
+    t1, it0 = time.time(), O.iter
+    z_last = box.plate_bottom_z()
+    settled = False
+    while O.iter - it0 < p.compaction_max_steps:
+        O.run(1000, True)
+        z = box.plate_bottom_z()
+        if progress:
+            print(f"  compaction: step {O.iter}  plate {z * 1e3:.2f} mm  stress {servo.measuredStress / 1e3:.2f} kPa  "
+                  f"{time.time() - t0:6.0f} s", flush=True)
+        if abs(z - z_last) < p.settle_drift * g.height_m:
+            settled = True
+            break
+        z_last = z
+    gamma, n, h = unit_weight(box, cids)
+    s.update(compaction_steps=O.iter - it0, compaction_seconds=time.time() - t1, compaction_settled=settled,
+             compacted_unit_weight_kN_per_m3=gamma, compacted_porosity=n)
+    # friction restored under the compaction stress, until the plate stops
+    set_grain_friction(mat, p.params.friction)
+    z_last = box.plate_bottom_z()
+    for _ in range(p.compaction_max_steps // 1000 + 1):
+        O.run(1000, True)
+        z = box.plate_bottom_z()
+        if progress:
+            print(f"  friction on: step {O.iter}  plate {z * 1e3:.2f} mm  stress {servo.measuredStress / 1e3:.2f} kPa  "
+                  f"{time.time() - t0:6.0f} s", flush=True)
+        if abs(z - z_last) < p.settle_drift * g.height_m:
+            break
+        z_last = z
+    # relaxation at constant unit weight: plate held where it is
+    t1, it0 = time.time(), O.iter
+    servo.dead = True
+    plate.state.vel = (0, 0, 0)
+    last, calm = None, 0
+    total_mass = sum(O.bodies[i].state.mass for i in cids)
+    energy_scale = total_mass * G * p.curve.size_at(50) / 1000
+    while True:
+        O.run(500, True)
+        ub = unbalanced_force_ratio(cids)
+        mean = sb.boundary_stresses(box)["mean"]
+        stable = last is not None and abs(mean - last) <= p.relax_tolerance * abs(last)
+        calm = calm + 1 if (stable and ub < p.relax_unbalanced) else 0
+        if progress:
+            bs = sb.boundary_stresses(box)
+            print(f"  relaxation: step {O.iter}  mean stress {mean / 1e3:7.3f} kPa (base {bs['base'] / 1e3:.3f}, "
+                  f"x {bs['x'] / 1e3:.3f}, y {bs['y'] / 1e3:.3f}, plate {bs['plate'] / 1e3:.3f})  unbalanced {ub:.4f}  "
+                  f"{time.time() - t0:6.0f} s", flush=True)
+        if calm >= p.relax_checks:
+            break
+        last = mean
+        if O.iter - it0 > p.relax_max_steps:
+            raise RuntimeError(f"relaxation did not converge in {p.relax_max_steps} steps "
+                               f"(unbalanced force ratio {ub:.3g}, mean stress {mean:.4g} Pa)")
+    ek = kinetic_energy(cids) / energy_scale
+    stress = sb.boundary_stresses(box)["plate"]
+    O.engines = [e for e in O.engines if e is not servo]
+    gamma, n, h = unit_weight(box, cids)
+    s.update(relax_steps=O.iter - it0, relax_seconds=time.time() - t1, relaxed_plate_stress_kPa=stress / 1e3,
+             relaxed_mean_stress_kPa=mean / 1e3, relaxed_kinetic_energy_M_g_d50=ek,
+             unbalanced_force=ub, unit_weight_kN_per_m3=gamma, porosity=n, sample_height_m=h,
+             target_unit_weight_kN_per_m3=TARGET_UNIT_WEIGHT_KN_M3,
+             target_solid_fraction=TARGET_UNIT_WEIGHT_KN_M3 * 1e3 / (p.params.density_kg_m3 * G),
+             max_grain_speed_m_s=max(O.bodies[i].state.vel.norm() for i in cids),
+             timestep_s=O.dt, seconds=time.time() - t0)
+    return sample
+
+
+SAMPLE_SCENE = "sample.yade.gz"
+
+
+def save_sample(box, sample, out_dir):
+    """Write the scene (loadable by shearbox.load_scene / load_sample) and the sample's
+    description (out_dir/sample.json: clump ids, sieve sizes, shapes, summary)."""
+    from . import shearbox as sb
+    sb.save_scene(box, os.path.join(out_dir, SAMPLE_SCENE))
+    with open(os.path.join(out_dir, "sample.json"), "w") as fh:
+        json.dump(dict(preset=sample.preset, seed=sample.seed, clump_ids=sample.clump_ids, sizes_m=sample.sizes_m,
+                       shapes=sample.shapes, n_spheres=sample.n_spheres, summary=sample.summary), fh)
+
+
+def load_sample(out_dir):
+    """(ShearBox, Sample) of a sample written by save_sample; the scene becomes current."""
+    from . import shearbox as sb
+    path = os.path.join(out_dir, "sample.json")
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"{path} not found: expected a sample directory written by `scripts/geogrid sample`")
+    box = sb.load_scene(os.path.join(out_dir, SAMPLE_SCENE))
+    with open(path) as fh:
+        d = json.load(fh)
+    return box, Sample(d["preset"], d["seed"], d["clump_ids"], d["sizes_m"], d["shapes"], d["n_spheres"], d["summary"])
+
+
+def sieve_rows(sample, curve):
+    """Sieve table of a built sample by mass: (sieve [mm], generated [%], target [%])."""
+    from yade import O
+    masses = [O.bodies[i].state.mass for i in sample.clump_ids]
+    sizes = [d * 1000 for d in sample.sizes_m]
+    sieves = sorted(set([curve.d_min_mm] + [s for s in gradation.SIEVES_MM if curve.d_min_mm < s < curve.d_max_mm]
+                        + [curve.d_max_mm]))
+    return gradation.sieve_table(sizes, masses, curve, sieves)
+
+
+def make_sample(p: SamplePreset, seed, out_dir, geometry=None, progress=True):
+    """Build a sample in a fresh scene and write out_dir/{sample.yade.gz, sample.json,
+    summary.json, sieve.csv, gradation.png}. Returns the summary dict."""
+    from yade import O
+    from . import shearbox as sb, plots
+    O.reset()
+    box = sb.build_box(geometry or sb.BoxGeometry())
+    sample = build_sample(box, p, seed=seed, progress=progress)
+    rows = sieve_rows(sample, p.curve)
+    summary = dict(sample.summary)
+    summary["sieve_mm_generated_target_percent"] = rows
+    summary["shapes"] = shape_table(p.spheres_per_clump)
+    sample.summary = summary
+    save_sample(box, sample, out_dir)
+    with open(os.path.join(out_dir, "summary.json"), "w") as fh:
+        json.dump(summary, fh, indent=1)
+    with open(os.path.join(out_dir, "sieve.csv"), "w") as fh:
+        fh.write("sieve_mm,generated_passing_percent,target_passing_percent\n")
+        for r in rows:
+            fh.write("%.4g,%.4f,%.4f\n" % r)
+    plots.gradation_curves(rows, p.curve, os.path.join(out_dir, "gradation.png"),
+                           title=f"preset {p.name}, seed {seed}: {summary['n_clumps']} clumps")
+    if progress:
+        print(f"sample written to {out_dir}: unit weight {summary['unit_weight_kN_per_m3']:.2f} kN/m^3 "
+              f"(target {TARGET_UNIT_WEIGHT_KN_M3}), porosity {summary['porosity']:.3f}, {summary['seconds']:.0f} s",
+              flush=True)
+    return summary
+
+
+def shape_table(spheres_per_clump=None, library=None):
+    """Per shape: sphere count, elongation I/L, flatness S/I, Wadell sphericity."""
+    lib = clumps.load_library() if library is None else library
+    out = []
+    for t in lib:
+        c, r = t.first(spheres_per_clump)
+        d = clumps.describe(c, r)
+        out.append(dict(name=t.name, **{k: v for k, v in d.as_dict().items() if k != "dimensions"}))
+    return out

@@ -1,0 +1,151 @@
+"""Clumps of the subballast library in YADE: exact mass properties, rigid free motion, and
+sample generation (sieve curve, unit weight, reproducibility) on a small box."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from yade import O, Vector3, utils
+
+from yade_geogrid import clumps, gradation, materials, shearbox as sb, subballast as sbl
+
+
+def one_clump(shape=2, k=None, size=0.02, seed=3, centre=(0.1, 0.2, 0.3)):
+    shapes = sbl.grain_shapes(k)
+    mat = O.materials.append(materials.make_material(materials.SUBBALLAST))
+    rng = np.random.default_rng(seed)
+    rot = sbl._random_rotation(rng)
+    g = sbl.Grain(shape, size)
+    cids, members = sbl.create_clumps([g], shapes, [(np.array(centre), rot)], 1.0, O.materials[mat], materials.SUBBALLAST)
+    return cids[0], members[0], shapes[shape], rot
+
+
+def members_geometry(ids):
+    c = np.array([tuple(O.bodies[i].state.pos) for i in ids])
+    r = np.array([O.bodies[i].shape.radius for i in ids])
+    return c, r
+
+
+def as_np(m):
+    return np.array([[m[i, j] for j in range(3)] for i in range(3)])
+
+
+@pytest.mark.parametrize("k", [None, 6])
+def test_clump_mass_centre_and_inertia_are_those_of_the_union(k):
+    cid, ids, shape, rot = one_clump(k=k)
+    b = O.bodies[cid]
+    rho = materials.SUBBALLAST.density_kg_m3
+    c, r = members_geometry(ids)
+    mp = clumps.union_mass_properties(c, r)  # integrated afresh in the global frame
+    # different column grids (rotated shape): both within ~1e-4 of the exact union
+    assert b.state.mass == pytest.approx(rho * mp.volume, rel=1e-3)
+    assert np.abs(np.array(tuple(b.state.pos)) - mp.centroid).max() < 1e-4 * 0.02
+    R = as_np(b.state.ori.toRotationMatrix())
+    inertia_global = R @ np.diag(tuple(b.state.inertia)) @ R.T
+    assert np.abs(inertia_global - rho * mp.inertia).max() < 2e-3 * np.abs(rho * mp.inertia).max()
+    # YADE's own sum over members double counts the overlaps
+    assert sum(O.bodies[i].state.mass for i in ids) > 1.2 * b.state.mass
+
+
+def test_free_clump_keeps_its_shape_energy_and_angular_momentum():
+    cid, ids, _, _ = one_clump()
+    b = O.bodies[cid]
+    from yade.wrapper import ForceResetter, NewtonIntegrator
+    O.engines = [ForceResetter(), NewtonIntegrator(damping=0, gravity=(0, 0, 0))]
+    O.dt = 1e-6
+    b.state.angVel = (30, -50, 80)
+    b.state.vel = (0.1, 0, 0)
+    c0, _ = members_geometry(ids)
+    d0 = np.linalg.norm(c0[:, None] - c0[None], axis=2)
+
+    def energy_and_momentum():
+        R = as_np(b.state.ori.toRotationMatrix())
+        I = R @ np.diag(tuple(b.state.inertia)) @ R.T
+        w = np.array(tuple(b.state.angVel))
+        return 0.5 * w @ I @ w, I @ w
+
+    e0, l0 = energy_and_momentum()
+    O.run(2000, True)
+    e1, l1 = energy_and_momentum()
+    c1, _ = members_geometry(ids)
+    assert np.abs(np.linalg.norm(c1[:, None] - c1[None], axis=2) - d0).max() < 1e-12
+    # YADE's aspherical integrator is second order: per step a relative error of order
+    # (|w| dt)^2 = 1e-8 (|w| ~ 100 rad/s, dt = 1e-6 s), at most 2e-5 over 2000 steps if it
+    # accumulates without cancelling
+    assert e1 == pytest.approx(e0, rel=2e-5)
+    assert np.linalg.norm(l1 - l0) < 2e-5 * np.linalg.norm(l0)
+    assert b.state.pos[0] == pytest.approx(0.1 + 0.1 * O.time, rel=1e-9)
+
+
+# A small sample for CI: a 60 mm cube with grains of 5-16 mm (the truncated curve x2, cut at
+# 16 mm), 4 spheres per clump, started at half size.
+SMALL_BOX = sb.BoxGeometry(length_m=0.06, width_m=0.06, height_m=0.06, headroom_m=0.03)
+SMALL = dataclasses.replace(sbl.preset("quick"), name="small", curve=gradation.truncated_curve().scaled(2.0, d_max_mm=16.0),
+                            spheres_per_clump=4, fill_solid_fraction=0.6, start_scale=0.5, growth_steps=2000,
+                            compaction_max_steps=1000,
+                            relax_max_steps=30000)
+
+
+@pytest.fixture(scope="module")
+def small_sample(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sample")
+    summary = sbl.make_sample(SMALL, 3, str(out), geometry=SMALL_BOX, progress=False)
+    return out, summary
+
+
+def test_small_sample_summary_and_files(small_sample):
+    out, s = small_sample
+    for f in ("sample.yade.gz", "sample.json", "summary.json", "sieve.csv", "gradation.png"):
+        assert (out / f).stat().st_size > 0
+    assert s["n_clumps"] > 100 and s["n_spheres"] == 4 * s["n_clumps"]
+    assert 0 < s["porosity"] < 1 and s["unit_weight_kN_per_m3"] > 0
+    assert s["unbalanced_force"] < SMALL.relax_unbalanced
+
+
+def test_small_sample_follows_the_curve_within_5_percent(small_sample):
+    out, s = small_sample
+    box, sample = sbl.load_sample(str(out))
+    rows = sbl.sieve_rows(sample, SMALL.curve)
+    assert rows == [tuple(r) for r in s["sieve_mm_generated_target_percent"]]
+    for sieve, got, target in rows:
+        assert abs(got - target) <= 5, (sieve, got, target)
+    # the recorded sieve sizes are the clumps' intermediate dimensions, measured afresh
+    measured = sbl.sieve_sizes_from_scene(sample.clump_ids)
+    assert np.allclose(measured, sample.sizes_m, rtol=2e-3)
+
+
+def test_reported_unit_weight_is_mass_g_over_volume(small_sample):
+    out, s = small_sample
+    box, sample = sbl.load_sample(str(out))
+    # independent: the mass of every clump from the union of its member spheres, and the
+    # sample height from the plate's position and thickness
+    rho = SMALL.params.density_kg_m3
+    mass = 0.0
+    for cid in sample.clump_ids:
+        ids = list(O.bodies[cid].shape.members.keys())
+        c = np.array([tuple(O.bodies[i].state.pos) for i in ids])
+        r = np.array([O.bodies[i].shape.radius for i in ids])
+        mass += rho * clumps.union_mass_properties(c, r).volume
+    plate = O.bodies[box.plate]
+    h = plate.state.pos[2] - plate.shape.extents[2]
+    v = SMALL_BOX.length_m * SMALL_BOX.width_m * h
+    assert s["unit_weight_kN_per_m3"] == pytest.approx(mass * 9.81 / v / 1e3, rel=2e-3)
+    assert s["porosity"] == pytest.approx(1 - mass / rho / v, rel=2e-3)
+
+
+def test_same_seed_gives_the_same_sample():
+    def positions(seed):
+        O.reset()
+        box = sb.build_box(SMALL_BOX)
+        s = sbl.build_sample(box, SMALL, seed=seed, progress=False, stop_after="place")
+        return np.array([tuple(O.bodies[i].state.pos) for i in s.clump_ids]), s.sizes_m
+    a, sa = positions(5)
+    b, sb_ = positions(5)
+    c, sc = positions(6)
+    assert np.array_equal(a, b) and sa == sb_
+    assert a.shape != c.shape or not np.array_equal(a, c)
+
+
+def test_bad_preset_is_refused():
+    with pytest.raises(ValueError, match="quick"):
+        sbl.preset("fast")
