@@ -3,6 +3,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 from .shearbox import read_record  # noqa: E402
 
@@ -34,7 +35,6 @@ def shear_curves(records, out_png, title=""):
 def fabric_evolution(records, out_png, title=""):
     """Principal fabric values F11 >= F22 >= F33 against shear strain (the paper's Fig. 11).
     `records`: list of (FabricTensorRecorder csv, label)."""
-    import numpy as np
     from .micromechanics import read_fabric
     fig, ax = plt.subplots(figsize=(6, 4))
     styles = {"F11": "-", "F22": "--", "F33": ":"}
@@ -59,7 +59,6 @@ def polar_rose(snapshots, out_png, title=""):
     """Polar histograms of contact normals with their Fourier fit (the paper's Fig. 12).
     `snapshots`: list of (snapshot from micromechanics.read_polar, label). theta = 0 is
     vertical (up), increasing clockwise towards +x (the shear direction, to the right)."""
-    import numpy as np
     n = len(snapshots)
     fig, axes = plt.subplots(1, n, figsize=(4 * n, 4), subplot_kw={"projection": "polar"}, squeeze=False)
     for ax, (s, label) in zip(axes[0], snapshots):
@@ -105,7 +104,6 @@ def grid_strain_map(bond_strains, out_png, title="", field=None, component="exx"
     """Strain on the grid geometry (the paper's Fig. 10): every bond drawn at its reference
     position coloured by its axial strain [%]; with `field` (micromechanics.StrainField)
     the nodal `component` is contoured instead, on the spheres' reference positions."""
-    import numpy as np
     from matplotlib.collections import LineCollection
     fig, ax = plt.subplots(figsize=(6, 5))
     mid, d, l0 = bond_strains.midpoint_m, bond_strains.direction, bond_strains.length_m
@@ -129,5 +127,78 @@ def grid_strain_map(bond_strains, out_png, title="", field=None, component="exx"
     ax.set_title((title + "\n" if title else "") + avg, fontsize=9)
     fig.tight_layout()
     fig.savefig(out_png, dpi=120)
+    plt.close(fig)
+    return out_png
+
+
+def gradation_curves(rows, curve, out_png, title=""):
+    """Generated against target passing by mass, with the full lab curve of the brief (the
+    paper's Fig. 1 equivalent). rows: (sieve mm, generated %, target %)."""
+    from . import gradation
+    fig, ax = plt.subplots(figsize=(6, 4))
+    lab = gradation.lab_curve()
+    d = np.exp(np.linspace(np.log(lab.d_min_mm), np.log(lab.d_max_mm), 200))
+    ax.semilogx(d, lab.passing(d), "k:", label="lab curve (brief: d50 3.3 mm, Cu 16.3, Cc 1.3)")
+    dt = np.exp(np.linspace(np.log(curve.d_min_mm), np.log(curve.d_max_mm), 200))
+    ax.semilogx(dt, curve.passing(dt), "b-", label=f"target: truncated {curve.d_min_mm:g}-{curve.d_max_mm:g} mm")
+    s = [r[0] for r in rows]
+    ax.semilogx(s, [r[1] for r in rows], "ro", label="generated sample (by mass)")
+    ax.set_xlabel("sieve size (mm)")
+    ax.set_ylabel("passing (%)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=120)
+    plt.close(fig)
+    return out_png
+
+
+def grid_top_view(sheet, out_png, title=""):
+    """Plan view of a grid sheet: every sphere as its disc (the paper's Fig. 3 equivalent);
+    inset: one junction and its ribs."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle
+    c, r = sheet.centres * 1000, sheet.radii * 1000
+    L, W = (e * 1000 for e in sheet.extent_m)
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 5.5))
+    node = sheet.nodes[np.argmin(np.linalg.norm(sheet.nodes * 1000 - [L / 2, W / 2], axis=1))] * 1000
+    half = 0.6 * sheet.spec.pitch_mm
+    for ax, (x0, x1, y0, y1) in ((a, (0, L, 0, W)), (b, (node[0] - half, node[0] + half, node[1] - half, node[1] + half))):
+        sel = (c[:, 0] > x0 - 3) & (c[:, 0] < x1 + 3) & (c[:, 1] > y0 - 3) & (c[:, 1] < y1 + 3)
+        ax.add_collection(PatchCollection([Circle((x, y), rr) for (x, y, _), rr in zip(c[sel], r[sel])],
+                                          facecolor="0.55", edgecolor="k", linewidths=0.15))
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x, machine direction = shear direction (mm)")
+        ax.set_ylabel("y (mm)")
+    b.set_title("sphere diameters %.2f-%.2f mm" % (2 * r.min(), 2 * r.max()))
+    fig.suptitle(title or f"{sheet.spec.name}: {sheet.n_spheres} spheres")
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=130)
+    plt.close(fig)
+    return out_png
+
+
+def tensile_curves(curves, out_png, title=""):
+    """Tension per metre against strain of DEM tensile tests with Table 1's targets (the
+    paper's Fig. 4). `curves`: list of (strain list, tension kN/m list, label, spec)."""
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for k, (strain, tension, label, spec) in enumerate(curves):
+        line, = ax.plot([100 * e for e in strain], tension, label=f"DEM {label}")
+        col = line.get_color()
+        ax.plot([5], [spec.tension_5pct_kN_m], marker="o", color=col, ls="none",
+                label=f"{spec.name} Table 1: {spec.tension_5pct_kN_m} kN/m at 5 %")
+        ax.axhline(spec.ultimate_kN_m, color=col, ls=":", lw=1, label=f"{spec.name} Table 1 ultimate {spec.ultimate_kN_m} kN/m")
+    ax.set_xlabel("tensile strain (%)")
+    ax.set_ylabel("tension (kN/m)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    if title:
+        ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=130)
     plt.close(fig)
     return out_png

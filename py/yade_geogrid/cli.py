@@ -1,0 +1,149 @@
+"""The command line of the package (scripts/geogrid): one subcommand per stage of the
+pipeline. Every argument is checked before any simulation time is spent."""
+import argparse
+import json
+import os
+import sys
+import time
+
+
+def _positive_int(s):
+    v = int(s)
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"{s} is invalid: expected an integer >= 0")
+    return v
+
+
+def _out_dir(path):
+    os.makedirs(path, exist_ok=True)
+    return path
+
+
+def cmd_sample(a):
+    from . import subballast
+    p = subballast.preset(a.preset)
+    if a.estimate:
+        from . import estimate
+        report = estimate.paper_cost(p, seed=a.seed, out_dir=a.out)
+        print(json.dumps(report, indent=1))
+        return 0
+    summary = subballast.make_sample(p, a.seed, _out_dir(a.out))
+    print(json.dumps({k: summary[k] for k in ("n_clumps", "n_spheres", "unit_weight_kN_per_m3", "porosity", "seconds")},
+                     indent=1))
+    return 0
+
+
+def cmd_grid(a):
+    from . import grids, plots, bonds
+    from yade import O, utils
+    spec = grids.grid(a.grid)
+    out = _out_dir(a.out)
+    t0 = time.time()
+    sheet = grids.build_sheet(spec)
+    O.reset()
+    gb = grids.add_sheet(sheet, 0.0, grids.materials_for(spec.name, a.uncalibrated))
+    O.engines = bonds.engines()
+    O.dt = utils.PWaveTimeStep()   # replaced by the bonded spheres' critical step once bonded
+    n_bonds = grids.bond_sheet(gb)
+    summary = grids.grid_summary(sheet, n_bonds)
+    summary["seconds"] = time.time() - t0
+    with open(os.path.join(out, "summary.json"), "w") as fh:
+        json.dump(summary, fh, indent=1)
+    plots.grid_top_view(sheet, os.path.join(out, "top_view.png"))
+    print(json.dumps({k: summary[k] for k in ("grid", "n_spheres", "paper_spheres", "n_bonds", "open_area_percent",
+                                              "target_open_area_percent", "aperture_mm", "seconds")}, indent=1))
+    return 0
+
+
+def cmd_tensile(a):
+    from . import grids, plots, tensile
+    spec = grids.grid(a.grid)
+    out = _out_dir(a.out)
+    setup = tensile.TensileSetup(strain_rate_per_s=a.strain_rate)
+    params = grids.materials_for(spec.name, a.uncalibrated)
+    r = tensile.tensile_test(spec.name, params, setup, csv_path=os.path.join(out, "tensile.csv"))
+    summary = r.summary(spec)
+    with open(os.path.join(out, "summary.json"), "w") as fh:
+        json.dump(summary, fh, indent=1)
+    plots.tensile_curves([(r.strain, r.tension_kN_per_m, spec.name, spec)], os.path.join(out, "tensile.png"),
+                         title=f"{spec.name}: pb_kn = pb_ks = {params.pb_kn_Pa_m:.3g} Pa/m")
+    print(json.dumps({k: summary[k] for k in ("grid", "pb_kn_Pa_m", "tension_at_2pct_kN_per_m", "tension_at_5pct_kN_per_m",
+                                              "target_tension_at_5pct_kN_per_m", "ultimate_kN_per_m",
+                                              "target_ultimate_kN_per_m", "strain_at_ultimate", "seconds")}, indent=1))
+    return 0
+
+
+def cmd_calibrate(a):
+    from . import grids, tensile
+    names = sorted(grids.GRIDS) if a.grid == "all" else [grids.grid(a.grid).name]
+    out = _out_dir(a.out)
+    results = {}
+    for name in names:
+        r = tensile.calibrate(name, tensile.TensileSetup(strain_rate_per_s=a.strain_rate), tolerance=a.tolerance)
+        results[name] = r
+        with open(os.path.join(out, "calibration.json"), "w") as fh:   # rewritten after every grid
+            json.dump(results, fh, indent=1)
+        if a.save:
+            print(f"  saved to {tensile.save_calibration(r)}", flush=True)
+    print(json.dumps({n: {k: r[k] for k in ("pb_kn_Pa_m", "tension_at_5pct_kN_per_m", "target_kN_per_m")}
+                      for n, r in results.items()}, indent=1))
+    return 0
+
+
+def _grid_name(s):
+    from . import grids
+    if s not in grids.GRIDS:
+        raise argparse.ArgumentTypeError(f"{s!r} is unknown: expected one of {', '.join(sorted(grids.GRIDS))}")
+    return s
+
+
+def _positive_float(s):
+    v = float(s)
+    if not v > 0:
+        raise argparse.ArgumentTypeError(f"{s} is invalid: expected a number > 0")
+    return v
+
+
+def parser():
+    ap = argparse.ArgumentParser(prog="scripts/geogrid", description=__doc__)
+    sub = ap.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("sample", help="generate, compact and relax a subballast sample in the shear box")
+    s.add_argument("--preset", default="quick", help="sample preset: quick (default) or paper")
+    s.add_argument("--seed", type=_positive_int, default=1, help="random seed (default 1)")
+    s.add_argument("--out", required=True, help="output directory (created if needed)")
+    s.add_argument("--estimate", action="store_true",
+                   help="do not build the full sample: count its grains and spheres and estimate its memory and cost "
+                        "per step from a measured sub-volume")
+    s.set_defaults(fn=cmd_sample)
+    g = sub.add_parser("grid", help="build a geogrid sheet for the box: counts, apertures, open area, top view")
+    g.add_argument("--grid", required=True, type=_grid_name, help="BG1, BG2 or TG3")
+    g.add_argument("--out", required=True, help="output directory (created if needed)")
+    g.add_argument("--uncalibrated", action="store_true", help="Table 2's bond stiffness instead of the calibrated one")
+    g.set_defaults(fn=cmd_grid)
+    t = sub.add_parser("tensile", help="DEM tensile test of a geogrid to failure: curve CSV, PNG, summary")
+    t.add_argument("--grid", required=True, type=_grid_name, help="BG1, BG2 or TG3")
+    t.add_argument("--out", required=True, help="output directory (created if needed)")
+    t.add_argument("--strain-rate", type=_positive_float, default=10.0, help="strain rate [1/s] (default 10)")
+    t.add_argument("--uncalibrated", action="store_true", help="Table 2's bond stiffness instead of the calibrated one")
+    t.set_defaults(fn=cmd_tensile)
+    c = sub.add_parser("calibrate", help="calibrate the bond stiffness of a grid to Table 1's tension at 5 %% strain")
+    c.add_argument("--grid", required=True, type=lambda s: s if s == "all" else _grid_name(s), help="BG1, BG2, TG3 or all")
+    c.add_argument("--out", required=True, help="output directory (created if needed)")
+    c.add_argument("--strain-rate", type=_positive_float, default=10.0, help="strain rate [1/s] (default 10)")
+    c.add_argument("--tolerance", type=_positive_float, default=0.01, help="relative tolerance on T(5 %%) (default 0.01)")
+    c.add_argument("--save", action="store_true", help="store the result in the package's calibration file")
+    c.set_defaults(fn=cmd_calibrate)
+    return ap
+
+
+def main(argv):
+    from . import subballast
+    ap = parser()
+    a = ap.parse_args(argv)
+    if a.command == "sample" and a.preset not in subballast.PRESETS:
+        ap.error(f"--preset {a.preset!r} is unknown: expected one of {', '.join(sorted(subballast.PRESETS))}")
+    try:
+        return a.fn(a)
+    except (ValueError, FileNotFoundError, KeyError) as e:
+        print(f"scripts/geogrid {a.command}: error: {e}", file=sys.stderr)
+        return 2
