@@ -78,6 +78,17 @@ class SamplePreset:
     damping: float = 0.7
     params: materials.LinearBondParameters = materials.SUBBALLAST
 
+    def __post_init__(self):
+        for k in ("fill_solid_fraction", "start_scale"):
+            if not 0 < getattr(self, k) < 1:
+                raise ValueError(f"SamplePreset.{k} = {getattr(self, k)} is invalid: expected 0 < value < 1")
+        if not self.compaction_stress_Pa > 0:
+            raise ValueError(f"SamplePreset.compaction_stress_Pa = {self.compaction_stress_Pa} is invalid: expected a "
+                             "compressive stress > 0 Pa")
+        for k in ("growth_steps", "growth_interval", "quench_interval", "compaction_max_steps", "relax_max_steps"):
+            if getattr(self, k) < 1:
+                raise ValueError(f"SamplePreset.{k} = {getattr(self, k)} is invalid: expected an integer >= 1")
+
 
 PRESETS = {
     "paper": SamplePreset(

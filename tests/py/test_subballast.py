@@ -149,3 +149,7 @@ def test_same_seed_gives_the_same_sample():
 def test_bad_preset_is_refused():
     with pytest.raises(ValueError, match="quick"):
         sbl.preset("fast")
+    with pytest.raises(ValueError, match="compaction_stress_Pa = -20000.0"):
+        dataclasses.replace(sbl.preset("quick"), compaction_stress_Pa=-20e3)
+    with pytest.raises(ValueError, match="fill_solid_fraction = 1.2"):
+        dataclasses.replace(sbl.preset("quick"), fill_solid_fraction=1.2)
