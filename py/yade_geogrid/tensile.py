@@ -75,7 +75,7 @@ class TensileResult:
     tension_at_5pct_kN_per_m: Optional[float] = None
     ultimate_kN_per_m: Optional[float] = None
     strain_at_ultimate: Optional[float] = None
-    clamp_force_mismatch: float = 0.0   # max |F_fixed - F_moving| / max F over the record
+    clamp_force_mismatch: float = 0.0   # max |F_fixed - F_moving| / peak F, up to the peak (quasi-static check)
 
     def summary(self, spec=None):
         d = {k: v for k, v in asdict(self).items() if k not in ("strain", "tension_kN_per_m")}
@@ -138,7 +138,7 @@ def tensile_test(name, params=None, setup=TensileSetup(), stop_strain=None, csv_
     v = setup.strain_rate_per_s * L0
     x0 = {i: O.bodies[i].state.pos[0] for i in moving}
     dims.update(n_bonds=n_bonds, clamp_speed_m_s=v, strain_rate_per_s=setup.strain_rate_per_s, n_gripped=len(fixed) + len(moving))
-    strain, tension, rows = [], [], []
+    strain, tension, gaps = [], [], []
     end = stop_strain if stop_strain is not None else setup.max_strain
     fh = None
     if csv_path:
@@ -147,7 +147,7 @@ def tensile_test(name, params=None, setup=TensileSetup(), stop_strain=None, csv_
                  f"width {dims['width_mm']:.2f} mm, strain rate {setup.strain_rate_per_s} /s\n")
         fh.write("strain,tension_kN_per_m,fixed_clamp_kN_per_m,moving_clamp_kN_per_m,broken_bonds\n")
     law = bonds.labelled("law2pb")
-    peak, failed, mismatch = 0.0, False, 0.0
+    peak, failed = 0.0, False
     next_record = setup.record_every_strain
     shown = time.time()
     try:
@@ -170,7 +170,7 @@ def tensile_test(name, params=None, setup=TensileSetup(), stop_strain=None, csv_
             broken = law.brokenInTension + law.brokenInShear
             strain.append(eps)
             tension.append(t)
-            mismatch = max(mismatch, abs(f_fixed - f_moving))
+            gaps.append(abs(f_fixed - f_moving) / W / 1e3)
             if fh:
                 fh.write(f"{eps:.6f},{t:.6f},{f_fixed / W / 1e3:.6f},{f_moving / W / 1e3:.6f},{broken}\n")
                 fh.flush()
@@ -195,7 +195,7 @@ def tensile_test(name, params=None, setup=TensileSetup(), stop_strain=None, csv_
     if tension:
         k = int(np.argmax(tension))
         res.ultimate_kN_per_m, res.strain_at_ultimate = (tension[k], strain[k]) if failed else (None, None)
-        res.clamp_force_mismatch = mismatch / (max(tension) * W * 1e3) if max(tension) > 0 else 0.0
+        res.clamp_force_mismatch = max(gaps[:k + 1]) / tension[k] if tension[k] > 0 else 0.0
     dims["timestep_s"] = O.dt
     return res
 
