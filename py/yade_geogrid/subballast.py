@@ -162,10 +162,11 @@ def _random_rotation(rng):
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
-def place(grains, shapes, lo, hi, scale, rng, tries=200):
+def place(grains, shapes, lo, hi, scale, rng, tries=200, slab=None):
     """Random non-overlapping centres and rotations for the grains at `scale` x their size,
     inside the box lo..hi [m] (random sequential addition of bounding spheres, largest
-    first). Returns a list of (centre, rotation) in the grains' order."""
+    first), none of them reaching into the horizontal slab (z0, z1) [m] if given (a grid and
+    its guard walls). Returns a list of (centre, rotation) in the grains' order."""
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     radii = np.array([shapes[g.shape].bounding_radius * g.size_m * scale for g in grains])
     cell = 2 * radii.max()
@@ -179,6 +180,8 @@ def place(grains, shapes, lo, hi, scale, rng, tries=200):
         cands = rng.uniform(lo + r, hi - r, size=(tries, 3))
         placed = False
         for c in cands:
+            if slab is not None and c[2] + r > slab[0] and c[2] - r < slab[1]:
+                continue
             key = tuple(np.minimum(((c - lo) / cell).astype(int), dims - 1))
             near = [j for o in offsets for j in buckets.get((key[0] + o[0], key[1] + o[1], key[2] + o[2]), ())]
             if near:
@@ -315,20 +318,25 @@ def _progress_printer(label, t0):
     return show
 
 
-def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop_after=None):
+def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop_after=None, grid=None):
     """Generate, compact and relax a sample in the box of the current scene (see the module
     doc). Returns a Sample whose summary holds the figures of each stage.
-    stop_after: 'place' or 'grow' to stop early (tests)."""
+    stop_after: 'place' or 'grow' to stop early (tests).
+    grid: a grids.Installation already in the box: grains are placed above and below its
+    guarded slab (the sample's mass is that of the box volume less the slab's), which the
+    guard walls keep clear until Installation.remove_guards()."""
     from yade import O, utils
     from . import bonds, shearbox as sb
     t0 = time.time()
     rng = np.random.default_rng(seed)
     shapes = grain_shapes(p.spheres_per_clump, library)
     g = box.geometry
-    grains = draw_sample(p, g.length_m * g.width_m * g.height_m, shapes, rng)
+    slab = None if grid is None else grid.slab_m
+    height = g.height_m - (0.0 if slab is None else slab[1] - slab[0])
+    grains = draw_sample(p, g.length_m * g.width_m * height, shapes, rng)
     mat = O.materials.append(materials.make_material(p.params.replace(friction=0.0), label="grains"))
     top = g.height_m
-    placements = place(grains, shapes, (0, 0, 0), (g.length_m, g.width_m, top), p.start_scale, rng)
+    placements = place(grains, shapes, (0, 0, 0), (g.length_m, g.width_m, top), p.start_scale, rng, slab=slab)
     cids, members = create_clumps(grains, shapes, placements, p.start_scale, O.materials[mat], p.params)
     n_spheres = sum(len(m) for m in members)
     sample = Sample(p.name, seed, cids, [gr.size_m for gr in grains], [shapes[gr.shape].name for gr in grains], n_spheres)

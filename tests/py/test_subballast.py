@@ -153,3 +153,17 @@ def test_bad_preset_is_refused():
         dataclasses.replace(sbl.preset("quick"), compaction_stress_Pa=-20e3)
     with pytest.raises(ValueError, match="fill_solid_fraction = 1.2"):
         dataclasses.replace(sbl.preset("quick"), fill_solid_fraction=1.2)
+
+
+def test_grains_are_placed_clear_of_an_installed_grid():
+    from yade_geogrid import grids, materials
+    box = sb.build_box(SMALL_BOX)
+    servo = sb.normal_stress_servo(box, 1e3)
+    O.engines = sb.engines(box, servo)
+    inst = grids.install_in_box(box, "BG1", params=materials.GEOGRID)
+    s = sbl.build_sample(box, SMALL, seed=3, progress=False, stop_after="place", grid=inst)
+    z0, z1 = inst.slab_m
+    for cid in s.clump_ids:
+        for m in O.bodies[cid].shape.members.keys():
+            b = O.bodies[m]
+            assert b.state.pos[2] + b.shape.radius <= z0 or b.state.pos[2] - b.shape.radius >= z1
