@@ -32,8 +32,12 @@ def count(p, geometry, seed):
     return len(grains), sum(len(shapes[gr.shape].radii) for gr in grains)
 
 
-def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.04, timed_steps=300, shear_velocity_m_s=None):
-    """Counts of the full sample and its measured-and-extrapolated memory and cost."""
+def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.05, timed_steps=300, shear_velocity_m_s=None):
+    """Counts of the full sample and its measured-and-extrapolated memory and cost. The
+    sub-volume is grown from half size (random sequential addition of the bounding spheres
+    jams near 0.6 x size in a box a few grains wide) over 1500 steps: only its contact
+    network matters here, not how quasi-static its growth was."""
+    import dataclasses
     from yade import O
     from . import shearbox as sb
     full = sb.BoxGeometry()
@@ -43,7 +47,8 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.04, timed_steps=300, shear_v
     rss0 = _rss_bytes()
     box = sb.build_box(sub)
     t0 = time.time()
-    sample = subballast.build_sample(box, p, seed=seed, stop_after="grow")
+    sample = subballast.build_sample(box, dataclasses.replace(p, start_scale=0.5, growth_steps=1500), seed=seed,
+                                     stop_after="grow")
     O.timingEnabled = False
     t1 = time.time()
     O.run(timed_steps, True)

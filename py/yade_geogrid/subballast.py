@@ -8,18 +8,21 @@ Procedure (the paper's §3.4 steps 2 and 4; the method of compaction is this pac
 2. the grains are placed at random orientations and non-overlapping positions (random
    sequential addition of their bounding spheres) at a reduced scale `start_scale`, in the
    box (below the loading plate, which starts at the box's top);
-3. growth: with friction off, the grains are grown homothetically (YADE's growParticles,
-   which scales clump members and masses) back to their true size over `growth_steps` steps,
-   fast while the grains are loose and slowing to zero at full size (the scale follows
-   1 - (1 - s0)(1 - t/T)^2), under gravity, with the loading plate servo-controlled at
-   `compaction_stress_Pa` (growth pauses while the plate stress exceeds five times that), so that
-   the sample finds its own volume; the grains' velocities are zeroed every
-   `quench_interval` steps (local damping acts on forces, so grains thrown apart by the growth
-   would otherwise fly about as a gas);
-4. compaction: still frictionless (frictionless grains reach their densest random state),
-   at the compaction stress, until the plate moves less than `settle_drift` x H in 1000
-   steps or for at most `compaction_max_steps` (frictionless packings creep slowly towards
-   random close packing; the summary says which ended it);
+3. growth: with friction off and the contact stiffness of grains and walls scaled by
+   `prep_stiffness_factor` (1e-3, see "Soft preparation" below), the grains are grown
+   homothetically (YADE's growParticles, which scales clump members and masses) back to
+   their true size over `growth_steps` steps, fast while the grains are loose and slowing
+   to zero at full size (the scale follows 1 - (1 - s0)(1 - t/T)^2), under gravity. The
+   loading plate is held just above the cloud until the grains load it to
+   `compaction_stress_Pa` (`growth_plate = "lid"`), then servo-controlled at that stress
+   (growth pauses while the plate stress exceeds five times it; `"servo"`: servo from the
+   start); the grains' velocities are zeroed every `quench_interval` steps (0: never; local
+   damping acts on forces, so grains thrown apart by the growth would otherwise fly about);
+4. compaction: still soft and frictionless (frictionless grains reach their densest
+   random state), at the compaction stress, until the plate moves less than
+   `settle_drift` x H in 1000 steps or for at most `compaction_max_steps` (the summary
+   says which ended it); then Table 3's stiffness is brought back, doubling every
+   `restore_steps` steps under the compaction stress;
 5. friction restored (Table 3: mu = 0.85) on every contact, still under the compaction
    stress, until the plate stops (same drift criterion);
 6. relaxation of the locked-in stresses at constant unit weight: the plate is held where it
@@ -27,6 +30,15 @@ Procedure (the paper's §3.4 steps 2 and 4; the method of compaction is this pac
    is below `relax_unbalanced` (0.02) and the mean stress on the box's boundaries
    (shearbox.boundary_stresses) changed by less than `relax_tolerance` (2 %) at
    `relax_checks` (2) successive checks 500 steps apart.
+
+Soft preparation. Quasi-static compaction needs a small inertial number, hence a number of
+steps proportional to 1 / dt, and the stable dt goes as 1 / sqrt(kn). With kn scaled by
+1e-3 the stiffness number kappa = kn / (sigma d) at the 20 kPa compaction stress is still
+about 800 for the quick preset's d50 of 30 mm (3,300 for the paper's 7.4 mm): overlaps stay
+near 1e-3 d, the rigid-grain regime in which the packing does not depend on kn, and dt is
+31.6 times longer. The grains' mass is never scaled (their weight and the unit weight are
+the true ones); Table 3's kn and ks are restored before friction is switched on, and the
+relaxation and everything after run with them.
 
 Unit weight. The brief's gamma_d = 18.5 kN/m^3 with Table 3's solid density 2350 kg/m^3
 means a solid fraction of 18.5e3 / (2350 x 9.81) = 0.80, which no packing of these grains
@@ -76,16 +88,26 @@ class SamplePreset:
     relax_checks: int = 2               # ... at this many successive checks 500 steps apart
     relax_max_steps: int = 100_000
     damping: float = 0.7
+    growth_plate: str = "lid"           # growth: plate held until loaded to the compaction stress ("lid") or servo from the start
+    prep_stiffness_factor: float = 1e-3  # contact stiffness x this during growth and compaction (see the module doc)
+    restore_steps: int = 300            # steps per doubling while the stiffness is brought back
     params: materials.LinearBondParameters = materials.SUBBALLAST
 
     def __post_init__(self):
+        if self.growth_plate not in ("lid", "servo"):
+            raise ValueError(f"SamplePreset.growth_plate = {self.growth_plate!r} is invalid: expected 'lid' or 'servo'")
         for k in ("fill_solid_fraction", "start_scale"):
             if not 0 < getattr(self, k) < 1:
                 raise ValueError(f"SamplePreset.{k} = {getattr(self, k)} is invalid: expected 0 < value < 1")
         if not self.compaction_stress_Pa > 0:
             raise ValueError(f"SamplePreset.compaction_stress_Pa = {self.compaction_stress_Pa} is invalid: expected a "
                              "compressive stress > 0 Pa")
-        for k in ("growth_steps", "growth_interval", "quench_interval", "compaction_max_steps", "relax_max_steps"):
+        if not 0 < self.prep_stiffness_factor <= 1:
+            raise ValueError(f"SamplePreset.prep_stiffness_factor = {self.prep_stiffness_factor} is invalid: "
+                             "expected 0 < factor <= 1")
+        if self.quench_interval < 0:
+            raise ValueError(f"SamplePreset.quench_interval = {self.quench_interval} is invalid: expected >= 0 (0: never)")
+        for k in ("growth_steps", "growth_interval", "compaction_max_steps", "relax_max_steps", "restore_steps"):
             if getattr(self, k) < 1:
                 raise ValueError(f"SamplePreset.{k} = {getattr(self, k)} is invalid: expected an integer >= 1")
 
@@ -272,6 +294,23 @@ def kinetic_energy(clump_ids):
     return e
 
 
+def scale_contact_stiffness(factor):
+    """Multiply the linear contact stiffness of every material and every existing contact
+    by `factor` (grains and walls alike; bonds untouched)."""
+    from yade import O
+    for m in O.materials:
+        if hasattr(m, "kn") and hasattr(m, "ks"):
+            m.kn, m.ks = m.kn * factor, m.ks * factor
+    for I in O.interactions:
+        if not I.isReal or not hasattr(I.phys, "linearKn"):
+            continue
+        ph = I.phys
+        bond_n, bond_s = ph.kn - ph.linearKn, ph.ks - ph.linearKs
+        ph.linearKn, ph.linearKs = ph.linearKn * factor, ph.linearKs * factor
+        ph.kn, ph.ks = ph.linearKn + bond_n, ph.linearKs + bond_s
+        ph.linearShearForce = ph.linearShearForce * factor
+
+
 def set_grain_friction(material_id, friction):
     """Friction of the grain material and of every existing contact it takes part in."""
     from yade import O
@@ -355,7 +394,12 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
     highest = max(c[2] + shapes[gr.shape].bounding_radius * gr.size_m * p.start_scale for gr, (c, _) in zip(grains, placements))
     plate.state.pos = (plate.state.pos[0], plate.state.pos[1], highest + plate.shape.extents[2] + 1e-4)
     servo = sb.normal_stress_servo(box, p.compaction_stress_Pa, max_velocity_m_s=p.plate_velocity_m_s)
+    # "lid": the plate stays where it is until the growing grains load it to the compaction
+    # stress, then the servo takes over
+    servo.dead = p.growth_plate == "lid"
+    plate_area = g.length_m * g.width_m
     O.engines = sb.engines(box, servo, damping=p.damping, gravity=(0, 0, -G))
+    scale_contact_stiffness(p.prep_stiffness_factor)
     O.dt = 1e-7
     O.step()
     scale = [p.start_scale]
@@ -367,7 +411,9 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
     def grow():
         if scale[0] >= 1.0:
             return
-        if servo.measuredStress > 5 * servo.targetStress:  # let the plate make room first
+        if servo.dead and O.forces.f(box.plate)[2] / plate_area >= servo.targetStress:   # grains push it up
+            servo.dead = False
+        if not servo.dead and servo.measuredStress > 5 * servo.targetStress:  # let the plate make room first
             held[0] += 1
             return
         done[0] += p.growth_interval
@@ -387,15 +433,20 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
             st.vel = st.angVel = (0, 0, 0)
 
     bonds.insert_before_integrator(sb.pyrunner(grow, p.growth_interval, label="growth"))
-    bonds.insert_before_integrator(sb.pyrunner(quench, p.quench_interval, label="quench"))
+    if p.quench_interval:
+        bonds.insert_before_integrator(sb.pyrunner(quench, p.quench_interval, label="quench"))
     t1 = time.time()
     it0 = O.iter
     while scale[0] < 1.0 - 1e-12:
         O.run(1000, True)
         if progress:
-            print(f"  growth: step {O.iter}  scale {scale[0]:.3f}  plate {box.plate_bottom_z() * 1e3:.1f} mm  "
-                  f"stress {servo.measuredStress / 1e3:.2f} kPa  dt {O.dt:.2e} s  {time.time() - t0:6.0f} s", flush=True)
+            stress = O.forces.f(box.plate)[2] / plate_area if servo.dead else servo.measuredStress
+            print(f"  growth: step {O.iter}  scale {scale[0]:.3f}  plate {box.plate_bottom_z() * 1e3:.1f} mm "
+                  f"({'held' if servo.dead else 'servo'})  stress {stress / 1e3:.2f} kPa  dt {O.dt:.2e} s  "
+                  f"{time.time() - t0:6.0f} s", flush=True)
     O.engines = [e for e in O.engines if getattr(e, "label", "") not in ("growth", "quench")]
+    s["growth_plate_released"] = not servo.dead
+    servo.dead = False
     check_calm(cids, "growth")
     s.update(growth_steps=O.iter - it0, growth_seconds=time.time() - t1, growth_held=held[0])
     if stop_after == "grow":
@@ -417,6 +468,20 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
     gamma, n, h = unit_weight(box, cids)
     s.update(compaction_steps=O.iter - it0, compaction_seconds=time.time() - t1, compaction_settled=settled,
              compacted_unit_weight_kN_per_m3=gamma, compacted_porosity=n)
+    # Table 3's stiffness back, doubling every restore_steps under the compaction stress (a
+    # sudden x1000 would turn the soft overlaps into a blast)
+    t1, it0 = time.time(), O.iter
+    factor = p.prep_stiffness_factor
+    while factor < 1.0:
+        step = min(2.0, 1.0 / factor)
+        scale_contact_stiffness(step)
+        factor *= step
+        O.run(p.restore_steps, True)
+        if progress:
+            print(f"  stiffness x{factor:.4g}: step {O.iter}  plate {box.plate_bottom_z() * 1e3:.2f} mm  "
+                  f"stress {servo.measuredStress / 1e3:.2f} kPa  dt {O.dt:.2e} s  {time.time() - t0:6.0f} s", flush=True)
+    check_calm(cids, "stiffness restored")
+    s.update(restore_steps=O.iter - it0, restore_seconds=time.time() - t1)
     # friction restored under the compaction stress, until the plate stops
     set_grain_friction(mat, p.params.friction)
     z_last = box.plate_bottom_z()
