@@ -49,6 +49,9 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.05, timed_steps=300, shear_v
     t0 = time.time()
     sample = subballast.build_sample(box, dataclasses.replace(p, start_scale=0.5, growth_steps=1500), seed=seed,
                                      stop_after="grow")
+    # Table 3's stiffness back (the growth ran soft, see subballast), by quick doublings: the
+    # time step and the cost are then those of the true contacts
+    subballast.restore_stiffness(p.prep_stiffness_factor, 50)
     O.timingEnabled = False
     t1 = time.time()
     O.run(timed_steps, True)
@@ -56,7 +59,7 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.05, timed_steps=300, shear_v
     rss = _rss_bytes() - rss0
     n_sub = sample.n_spheres
     d50 = p.curve.size_at(50) / 1000
-    v = shear_velocity_m_s or _quasi_static_velocity(d50, p.params.density_kg_m3)
+    v = shear_velocity_m_s or sb.quasi_static_velocity(p.params.density_kg_m3, 6.7e3)
     steps_30mm = 0.03 / (v * O.dt)
     cost_full = per_step * n_spheres / n_sub
     report = dict(
@@ -80,7 +83,3 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.05, timed_steps=300, shear_v
             json.dump(report, fh, indent=1)
     return report
 
-
-def _quasi_static_velocity(d50_m, density, normal_stress_Pa=6.7e3, inertial_number=1e-3, band_d50=10.0):
-    # I = (v / (band d50)) d50 sqrt(rho / sigma)  =>  v = I band sqrt(sigma / rho)
-    return inertial_number * band_d50 * math.sqrt(normal_stress_Pa / density)

@@ -47,6 +47,7 @@ class Gradation:
     passing_percent: tuple
     d_min_mm: float
     d_max_mm: float
+    size_factor: float = 1.0      # of a parallel (scaled) gradation: its sieves are SIEVES_MM x this
 
     def _raw(self, d_mm):
         return np.interp(np.log(np.asarray(d_mm, dtype=float)), np.log(self.sizes_mm), self.passing_percent)
@@ -69,7 +70,14 @@ class Gradation:
         if not factor > 0:
             raise ValueError(f"factor = {factor!r} is invalid: expected a size factor > 0")
         top = self.d_max_mm * factor if d_max_mm is None else d_max_mm
-        return Gradation(tuple(s * factor for s in self.sizes_mm), self.passing_percent, self.d_min_mm * factor, top)
+        return Gradation(tuple(s * factor for s in self.sizes_mm), self.passing_percent, self.d_min_mm * factor, top,
+                         self.size_factor * factor)
+
+    def sieves_mm(self):
+        """The standard sieves (scaled with a parallel gradation) inside the curve, with its
+        end sizes."""
+        inner = [s * self.size_factor for s in SIEVES_MM if self.d_min_mm < s * self.size_factor < self.d_max_mm]
+        return sorted(set([self.d_min_mm] + inner + [self.d_max_mm]))
 
 
 def lab_curve():

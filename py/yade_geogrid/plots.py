@@ -8,6 +8,16 @@ import numpy as np  # noqa: E402
 from .shearbox import read_record  # noqa: E402
 
 
+def _save(fig, out_png, title="", dpi=120, ax=None):
+    """Title (on `ax`, else the figure), tight layout, PNG, close; returns the path."""
+    if title:
+        (ax.set_title if ax is not None else fig.suptitle)(title)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=dpi)
+    plt.close(fig)
+    return out_png
+
+
 def shear_curves(records, out_png, title=""):
     """Shear stress ratio and normal strain against shear strain, side by side (the paper's
     Figs. 7-8 layout). `records`: list of (csv_path, label)."""
@@ -24,12 +34,7 @@ def shear_curves(records, out_png, title=""):
     for ax in (a, b):
         ax.grid(alpha=0.3)
         ax.legend()
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(out_png, dpi=120)
-    plt.close(fig)
-    return out_png
+    return _save(fig, out_png, title, dpi=120)
 
 
 def fabric_evolution(records, out_png, title=""):
@@ -47,12 +52,7 @@ def fabric_evolution(records, out_png, title=""):
     ax.set_ylabel("principal fabric value [-]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=max(1, len(records)))
-    if title:
-        ax.set_title(title)
-    fig.tight_layout()
-    fig.savefig(out_png, dpi=120)
-    plt.close(fig)
-    return out_png
+    return _save(fig, out_png, title, dpi=120, ax=ax)
 
 
 def polar_rose(snapshots, out_png, title=""):
@@ -74,12 +74,7 @@ def polar_rose(snapshots, out_png, title=""):
         ax.set_theta_direction(-1)
         ax.set_yticklabels([])
         ax.set_title(f"{label}\na = {a:.3f}, $\\theta_r$ = {s['principal_direction_deg']:.1f}°", fontsize=9)
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(out_png, dpi=120)
-    plt.close(fig)
-    return out_png
+    return _save(fig, out_png, title, dpi=120)
 
 
 def force_profile(profiles, out_png, title=""):
@@ -92,12 +87,7 @@ def force_profile(profiles, out_png, title=""):
     ax.set_ylabel("height (mm)")
     ax.grid(alpha=0.3)
     ax.legend()
-    if title:
-        ax.set_title(title)
-    fig.tight_layout()
-    fig.savefig(out_png, dpi=120)
-    plt.close(fig)
-    return out_png
+    return _save(fig, out_png, title, dpi=120, ax=ax)
 
 
 def grid_strain_map(bond_strains, out_png, title="", field=None, component="exx"):
@@ -125,10 +115,7 @@ def grid_strain_map(bond_strains, out_png, title="", field=None, component="exx"
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
     ax.set_title((title + "\n" if title else "") + avg, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out_png, dpi=120)
-    plt.close(fig)
-    return out_png
+    return _save(fig, out_png)
 
 
 def gradation_curves(rows, curve, out_png, title=""):
@@ -149,10 +136,7 @@ def gradation_curves(rows, curve, out_png, title=""):
     ax.legend(fontsize=8)
     if title:
         ax.set_title(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out_png, dpi=120)
-    plt.close(fig)
-    return out_png
+    return _save(fig, out_png)
 
 
 def grid_top_view(sheet, out_png, title=""):
@@ -175,11 +159,7 @@ def grid_top_view(sheet, out_png, title=""):
         ax.set_xlabel("x, machine direction = shear direction (mm)")
         ax.set_ylabel("y (mm)")
     b.set_title("sphere diameters %.2f-%.2f mm" % (2 * r.min(), 2 * r.max()))
-    fig.suptitle(title or f"{sheet.spec.name}: {sheet.n_spheres} spheres")
-    fig.tight_layout()
-    fig.savefig(out_png, dpi=130)
-    plt.close(fig)
-    return out_png
+    return _save(fig, out_png, title or f"{sheet.spec.name}: {sheet.n_spheres} spheres", dpi=130)
 
 
 def tensile_curves(curves, out_png, title=""):
@@ -196,9 +176,4 @@ def tensile_curves(curves, out_png, title=""):
     ax.set_ylabel("tension (kN/m)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    if title:
-        ax.set_title(title)
-    fig.tight_layout()
-    fig.savefig(out_png, dpi=130)
-    plt.close(fig)
-    return out_png
+    return _save(fig, out_png, title, dpi=130, ax=ax)

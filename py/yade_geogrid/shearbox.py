@@ -193,6 +193,13 @@ def inertial_number(shear_velocity_m_s, d50_m, density_kg_m3, normal_stress_Pa, 
     return gamma_dot * d50_m * math.sqrt(density_kg_m3 / normal_stress_Pa)
 
 
+def quasi_static_velocity(density_kg_m3, normal_stress_Pa, inertial_number=INERTIAL_NUMBER_LIMIT,
+                          band_thickness_d50=10.0):
+    """The shear velocity [m/s] at which inertial_number() equals `inertial_number`:
+    v = I x band x sqrt(sigma_n / rho) (independent of d50 for a band of so many d50)."""
+    return inertial_number * band_thickness_d50 * math.sqrt(normal_stress_Pa / density_kg_m3)
+
+
 RECORD_COLUMNS = [
     ("shear_displacement_mm", "horizontal displacement of the moving half, mm"),
     ("shear_strain", "eps_s = displacement / box length, -"),

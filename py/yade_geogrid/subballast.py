@@ -119,7 +119,7 @@ PRESETS = {
     "quick": SamplePreset(
         "quick", gradation.truncated_curve().scaled(4.0, d_max_mm=50.0), 6,
         "coarsened: the truncated curve with every size x4 (10-50 mm, cut at 50 mm), "
-        "the first 6 spheres of each template"),
+        "the first 6 spheres of each template", restore_steps=200),
 }
 
 
@@ -311,6 +311,20 @@ def scale_contact_stiffness(factor):
         ph.linearShearForce = ph.linearShearForce * factor
 
 
+def restore_stiffness(factor, steps_per_doubling, show=None):
+    """Bring contact stiffness scaled by `factor` (< 1) back to its true value, doubling it
+    every `steps_per_doubling` steps (all at once would turn the soft overlaps into a blast).
+    show(current factor) is called after each doubling."""
+    from yade import O
+    while factor < 1.0:
+        step = min(2.0, 1.0 / factor)
+        scale_contact_stiffness(step)
+        factor *= step
+        O.run(steps_per_doubling, True)
+        if show:
+            show(factor)
+
+
 def set_grain_friction(material_id, friction):
     """Friction of the grain material and of every existing contact it takes part in."""
     from yade import O
@@ -362,8 +376,9 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
     doc). Returns a Sample whose summary holds the figures of each stage.
     stop_after: 'place' or 'grow' to stop early (tests).
     grid: a grids.Installation already in the box: grains are placed above and below its
-    guarded slab (the sample's mass is that of the box volume less the slab's), which the
-    guard walls keep clear until Installation.remove_guards()."""
+    guarded slab (the sample's mass is that of the box volume less the slab's). Generating a
+    sample around a grid is not finished: only the placement is (growParticles would also
+    grow the grid's spheres)."""
     from yade import O, utils
     from . import bonds, shearbox as sb
     t0 = time.time()
@@ -437,9 +452,11 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
         bonds.insert_before_integrator(sb.pyrunner(quench, p.quench_interval, label="quench"))
     t1 = time.time()
     it0 = O.iter
+    block = 0
     while scale[0] < 1.0 - 1e-12:
-        O.run(1000, True)
-        if progress:
+        O.run(100, True)   # short blocks: stop as soon as the grains are full size
+        block += 1
+        if progress and block % 10 == 0:
             stress = O.forces.f(box.plate)[2] / plate_area if servo.dead else servo.measuredStress
             print(f"  growth: step {O.iter}  scale {scale[0]:.3f}  plate {box.plate_bottom_z() * 1e3:.1f} mm "
                   f"({'held' if servo.dead else 'servo'})  stress {stress / 1e3:.2f} kPa  dt {O.dt:.2e} s  "
@@ -453,47 +470,38 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
         return sample
     # compaction: frictionless, at the compaction stress, until the plate stops
     t1, it0 = time.time(), O.iter
-    z_last = box.plate_bottom_z()
-    settled = False
-    while O.iter - it0 < p.compaction_max_steps:
-        O.run(1000, True)
-        z = box.plate_bottom_z()
-        if progress:
-            print(f"  compaction: step {O.iter}  plate {z * 1e3:.2f} mm  stress {servo.measuredStress / 1e3:.2f} kPa  "
-                  f"{time.time() - t0:6.0f} s", flush=True)
-        if abs(z - z_last) < p.settle_drift * g.height_m:
-            settled = True
-            break
-        z_last = z
+
+    def until_plate_stops(stage, max_steps):
+        """Run in blocks of 1000 steps until the plate moves less than settle_drift x H in
+        one, or for max_steps; True if it stopped."""
+        z_last, start = box.plate_bottom_z(), O.iter
+        while O.iter - start < max_steps:
+            O.run(1000, True)
+            z = box.plate_bottom_z()
+            if progress:
+                print(f"  {stage}: step {O.iter}  plate {z * 1e3:.2f} mm  stress {servo.measuredStress / 1e3:.2f} kPa  "
+                      f"{time.time() - t0:6.0f} s", flush=True)
+            if abs(z - z_last) < p.settle_drift * g.height_m:
+                return True
+            z_last = z
+        return False
+
+    settled = until_plate_stops("compaction", p.compaction_max_steps)
     gamma, n, h = unit_weight(box, cids)
     s.update(compaction_steps=O.iter - it0, compaction_seconds=time.time() - t1, compaction_settled=settled,
              compacted_unit_weight_kN_per_m3=gamma, compacted_porosity=n)
     # Table 3's stiffness back, doubling every restore_steps under the compaction stress (a
     # sudden x1000 would turn the soft overlaps into a blast)
     t1, it0 = time.time(), O.iter
-    factor = p.prep_stiffness_factor
-    while factor < 1.0:
-        step = min(2.0, 1.0 / factor)
-        scale_contact_stiffness(step)
-        factor *= step
-        O.run(p.restore_steps, True)
-        if progress:
-            print(f"  stiffness x{factor:.4g}: step {O.iter}  plate {box.plate_bottom_z() * 1e3:.2f} mm  "
-                  f"stress {servo.measuredStress / 1e3:.2f} kPa  dt {O.dt:.2e} s  {time.time() - t0:6.0f} s", flush=True)
+    restore_stiffness(p.prep_stiffness_factor, p.restore_steps,
+                      (lambda f: print(f"  stiffness x{f:.4g}: step {O.iter}  plate {box.plate_bottom_z() * 1e3:.2f} mm  "
+                                       f"stress {servo.measuredStress / 1e3:.2f} kPa  dt {O.dt:.2e} s  "
+                                       f"{time.time() - t0:6.0f} s", flush=True)) if progress else None)
     check_calm(cids, "stiffness restored")
     s.update(restore_steps=O.iter - it0, restore_seconds=time.time() - t1)
     # friction restored under the compaction stress, until the plate stops
     set_grain_friction(mat, p.params.friction)
-    z_last = box.plate_bottom_z()
-    for _ in range(p.compaction_max_steps // 1000 + 1):
-        O.run(1000, True)
-        z = box.plate_bottom_z()
-        if progress:
-            print(f"  friction on: step {O.iter}  plate {z * 1e3:.2f} mm  stress {servo.measuredStress / 1e3:.2f} kPa  "
-                  f"{time.time() - t0:6.0f} s", flush=True)
-        if abs(z - z_last) < p.settle_drift * g.height_m:
-            break
-        z_last = z
+    until_plate_stops("friction on", (p.compaction_max_steps // 1000 + 1) * 1000)
     # relaxation at constant unit weight: plate held where it is
     t1, it0 = time.time(), O.iter
     servo.dead = True
@@ -562,9 +570,7 @@ def sieve_rows(sample, curve):
     from yade import O
     masses = [O.bodies[i].state.mass for i in sample.clump_ids]
     sizes = [d * 1000 for d in sample.sizes_m]
-    sieves = sorted(set([curve.d_min_mm] + [s for s in gradation.SIEVES_MM if curve.d_min_mm < s < curve.d_max_mm]
-                        + [curve.d_max_mm]))
-    return gradation.sieve_table(sizes, masses, curve, sieves)
+    return gradation.sieve_table(sizes, masses, curve, curve.sieves_mm())
 
 
 def make_sample(p: SamplePreset, seed, out_dir, geometry=None, progress=True):
