@@ -381,6 +381,9 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
     grow the grid's spheres)."""
     from yade import O, utils
     from . import bonds, shearbox as sb
+    if grid is not None and stop_after != "place":
+        raise NotImplementedError("generating a sample around an installed grid is not finished (growth would grow the "
+                                  "grid's spheres too): only stop_after='place' is supported with grid=")
     t0 = time.time()
     rng = np.random.default_rng(seed)
     shapes = grain_shapes(p.spheres_per_clump, library)
