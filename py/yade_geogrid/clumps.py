@@ -22,7 +22,7 @@ Monte Carlo integration).
 """
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 

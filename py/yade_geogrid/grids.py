@@ -461,7 +461,6 @@ def install_in_box(box, name, params=None, secure="walls", secure_margin_m=0.004
     sheet          a GridSheet (default: build_sheet of the box's plan).
     Returns an Installation (call remove_guards() before shearing)."""
     from yade import O, utils
-    from . import shearbox as sb
     spec = grid(name)
     if secure not in SECURE_MODES:
         raise ValueError(f"secure = {secure!r} is invalid: expected one of {', '.join(SECURE_MODES)}")

@@ -54,7 +54,7 @@ import json
 import math
 import os
 import time
-from dataclasses import dataclass, asdict, field
+from dataclasses import dataclass, field
 from typing import Optional
 
 import numpy as np

@@ -26,12 +26,11 @@ matches Table 1 within `tolerance`; the stiffness is updated by a secant step on
 log T5 against log k̄n (the response is close to proportional to k̄n). Strengths,
 radius multiplier and linear stiffness stay at Table 2's values.
 """
-import csv
 import json
 import math
 import os
 import time
-from dataclasses import dataclass, field, asdict
+from dataclasses import dataclass, asdict
 from typing import Optional
 
 import numpy as np

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from yade import O, Matrix3, Quaternion, Vector3, utils
+from yade import O, Quaternion, Vector3, utils
 from yade.wrapper import FabricTensorRecorder, PolarHistogramRecorder
 
 from yade_geogrid import bonds, materials, micromechanics as mm

@@ -8,7 +8,6 @@ velocity kinematically.
 """
 import csv
 import math
-import os
 
 import pytest
 from yade import O

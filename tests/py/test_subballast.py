@@ -1,11 +1,10 @@
 """Clumps of the subballast library in YADE: exact mass properties, rigid free motion, and
 sample generation (sieve curve, unit weight, reproducibility) on a small box."""
 import dataclasses
-import math
 
 import numpy as np
 import pytest
-from yade import O, Vector3, utils
+from yade import O
 
 from yade_geogrid import clumps, gradation, materials, shearbox as sb, subballast as sbl
 

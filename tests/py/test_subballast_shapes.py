@@ -14,7 +14,7 @@ def monte_carlo(centres, radii, n, seed):
     lo = (centres - radii[:, None]).min(axis=0)
     hi = (centres + radii[:, None]).max(axis=0)
     box_volume = np.prod(hi - lo)
-    vol, s1, s2, inside_total = 0.0, np.zeros(3), np.zeros((3, 3)), 0
+    s1, s2, inside_total = np.zeros(3), np.zeros((3, 3)), 0
     for _ in range(n // 200_000):
         p = rng.uniform(lo, hi, size=(200_000, 3))
         inside = clumps.inside_union(p, centres, radii)
