@@ -8,7 +8,6 @@ are extrapolated linearly in the number of spheres (cost per sphere-step is cons
 contacts per sphere are: the same grains at the same density).
 """
 import json
-import math
 import os
 import time
 
@@ -49,23 +48,29 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.05, timed_steps=300, shear_v
     t0 = time.time()
     sample = subballast.build_sample(box, dataclasses.replace(p, start_scale=0.5, growth_steps=1500), seed=seed,
                                      stop_after="grow")
-    # Table 3's stiffness back (the growth ran soft, see subballast), by quick doublings: the
-    # time step and the cost are then those of the true contacts
-    subballast.restore_stiffness(p.prep_stiffness_factor, 50)
+    # Table 3's stiffness back (the growth ran soft, see subballast), by the preset's
+    # doublings (quicker ones blew the sub-volume apart): the time step and the cost are then
+    # those of the true contacts
+    subballast.restore_stiffness(p.prep_stiffness_factor, p.restore_steps)
+    subballast.check_calm(sample.clump_ids, "estimate: stiffness restored")
     O.timingEnabled = False
     t1 = time.time()
     O.run(timed_steps, True)
     per_step = (time.time() - t1) / timed_steps
     rss = _rss_bytes() - rss0
     n_sub = sample.n_spheres
-    d50 = p.curve.size_at(50) / 1000
     v = shear_velocity_m_s or sb.quasi_static_velocity(p.params.density_kg_m3, 6.7e3)
     steps_30mm = 0.03 / (v * O.dt)
     cost_full = per_step * n_spheres / n_sub
+    n_contacts = sum(1 for I in O.interactions if I.isReal)
+    n_grains = sample.summary["n_clumps"]
+    if n_contacts < n_grains:   # a packing has about 2 or more contacts per grain (each counted once)
+        raise RuntimeError(f"estimate: only {n_contacts} contacts among {n_grains} grains after the stiffness "
+                           "restore: the sub-volume is not a packing, its timing would mean nothing")
     report = dict(
         preset=p.name, seed=seed, n_clumps=n_clumps, n_spheres=n_spheres,
         sub_volume=dict(edge_m=sub_box_m, n_clumps=sample.summary["n_clumps"], n_spheres=n_sub,
-                        n_contacts=sum(1 for I in O.interactions if I.isReal), seconds_per_step=per_step,
+                        n_contacts=n_contacts, seconds_per_step=per_step,
                         rss_bytes=rss, build_seconds=t1 - t0, threads=O.numThreads),
         memory_bytes_per_sphere=rss / n_sub,
         estimated_memory_GB=rss / n_sub * n_spheres / 1e9,
