@@ -239,24 +239,24 @@ def neighbour_pairs(centres, radii, factor=1.0):
     return pairs[d <= factor * (radii[pairs[:, 0]] + radii[pairs[:, 1]])]
 
 
-def _largest_component(centres, radii):
+def _components(n, pairs):
+    """(number of connected components, component label of each vertex) of the graph of n
+    vertices and the given edges."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
-    n = len(radii)
-    pairs = neighbour_pairs(centres, radii)
-    lab = connected_components(coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)),
-                               directed=False)[1]
+    pairs = np.asarray(pairs).reshape(-1, 2)
+    m = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    return connected_components(m, directed=False)
+
+
+def _largest_component(centres, radii):
+    _, lab = _components(len(radii), neighbour_pairs(centres, radii))
     return lab == np.argmax(np.bincount(lab))
 
 
 def n_components(n, pairs):
     """Number of connected components of the graph of n vertices and the given edges."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-    if n == 0:
-        return 0
-    m = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)) if len(pairs) else coo_matrix((n, n))
-    return connected_components(m, directed=False)[0]
+    return _components(n, pairs)[0] if n else 0
 
 
 @dataclass
