@@ -90,6 +90,16 @@ def cmd_calibrate(a):
     return 0
 
 
+def cmd_shear(a):
+    from . import campaign
+    case = campaign.ShearCase(grid=a.grid, normal_stress_Pa=a.normal_stress, preset=a.preset, seed=a.seed,
+                              friction=a.friction, distance_m=a.distance / 1e3, velocity_m_s=a.velocity)
+    summary = campaign.run_shear(case, _out_dir(a.out))
+    print(json.dumps({k: summary[k] for k in ("peak_stress_ratio", "shear_strain_at_peak", "normal_strain_at_10pct",
+                                              "max_inertial_number", "n_clumps", "n_grid_spheres", "seconds")}, indent=1))
+    return 0
+
+
 def _grid_name(s):
     from . import grids
     if s not in grids.GRIDS:
@@ -133,6 +143,19 @@ def parser():
     c.add_argument("--tolerance", type=_positive_float, default=0.01, help="relative tolerance on T(5 %%) (default 0.01)")
     c.add_argument("--save", action="store_true", help="store the result in the package's calibration file")
     c.set_defaults(fn=cmd_calibrate)
+    h = sub.add_parser("shear", help="one direct shear test (sample, grid, normal stress, 30 mm of shear); "
+                                     "resumes an interrupted run in the same --out")
+    h.add_argument("--grid", default="TG3", type=lambda s: s if s == "none" else _grid_name(s),
+                   help="none, BG1, BG2 or TG3 (default TG3)")
+    h.add_argument("--normal-stress", type=_positive_float, default=6.7e3, help="normal stress [Pa] (default 6700)")
+    h.add_argument("--preset", default="quick", help="sample preset: quick (default) or paper")
+    h.add_argument("--seed", type=_positive_int, default=1, help="random seed (default 1)")
+    h.add_argument("--friction", type=float, default=None, help="grain friction mu (default Table 3's 0.85)")
+    h.add_argument("--distance", type=_positive_float, default=30.0, help="shear displacement [mm] (default 30)")
+    h.add_argument("--velocity", type=_positive_float, default=None,
+                   help="shear velocity [m/s] (default: inertial number 1e-3)")
+    h.add_argument("--out", required=True, help="output directory (created if needed; a run there is resumed)")
+    h.set_defaults(fn=cmd_shear)
     return ap
 
 
@@ -140,7 +163,7 @@ def main(argv):
     from . import subballast
     ap = parser()
     a = ap.parse_args(argv)
-    if a.command == "sample" and a.preset not in subballast.PRESETS:
+    if a.command in ("sample", "shear") and a.preset not in subballast.PRESETS:
         ap.error(f"--preset {a.preset!r} is unknown: expected one of {', '.join(sorted(subballast.PRESETS))}")
     try:
         return a.fn(a)

@@ -449,15 +449,20 @@ class Installation:
 SECURE_MODES = ("walls", "none")
 
 
-def install_in_box(box, name, params=None, secure="walls", secure_margin_m=0.004, guard_gap_m=0.002,
-                   guard_thickness_m=0.002, sheet=None):
+def install_in_box(box, name, params=None, secure="walls", secure_margin_m=0.004, guard_gap_m=5e-5,
+                   guard_thickness_m=2e-4, sheet=None):
     """Place grid `name` at the shear plane of the box (§3.4 step 3), bond it, and put the two
     temporary rigid walls just above and below it.
 
     secure         'walls': the grid spheres within secure_margin_m of the box's side walls
                    have their translations blocked (the sheet's ends are held by the walls,
                    as a grid clamped to the box), 'none': the sheet is free.
-    guard_gap_m    clear gap between the grid's spheres and each guard wall [m].
+    guard_gap_m    clear gap between the grid's spheres and each guard wall [m] (0.05 mm) and
+    guard_thickness_m  their thickness (0.2 mm): the guards hold the grains just off the
+                   grid, so that once they are removed the layers close in by a fraction of
+                   a millimetre (a wider slab leaves the upper layer to fall onto the grid
+                   and the grid to sag onto the lower one, which at the bonded grid's time
+                   step costs many thousands of steps).
     sheet          a GridSheet (default: build_sheet of the box's plan).
     Returns an Installation (call remove_guards() before shearing)."""
     from yade import O, utils

@@ -241,11 +241,20 @@ class ShearRecorder:
     next_m: float = 0.0
     rows: list = field(default_factory=list)
     _sums: list = field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0, 0])
+    fresh: bool = True    # False: continue a record from a saved state() (start_x ... next_m given)
 
     def __post_init__(self):
         if not self.every_m > 0:
             raise ValueError(f"record interval = {self.every_m} m is invalid: expected > 0")
-        self.start()
+        if self.fresh:
+            self.start()
+        elif not all(math.isfinite(v) for v in (self.start_x, self.start_plate, self.height0_m)):
+            raise ValueError("a continued ShearRecorder needs start_x, start_plate and height0_m from state()")
+
+    def state(self):
+        """What a continued recorder needs (ShearRecorder(..., fresh=False, **state()))."""
+        return dict(every_m=self.every_m, start_x=self.start_x, start_plate=self.start_plate,
+                    height0_m=self.height0_m, next_m=self.next_m)
 
     def start(self):
         """Take the current state as the start of shearing (displacements are relative to it)."""
@@ -374,9 +383,11 @@ def engines(box: ShearBox, servo, damping=0.7, gravity=(0, 0, -9.81), extra=(), 
 
 
 def consolidate(box: ShearBox, servo, tolerance=0.01, unbalanced=0.02, check_every=200, max_steps=2_000_000,
-                progress=None):
-    """Run until the plate stress is within `tolerance` of the target and YADE's unbalanced-
-    force ratio is below `unbalanced`, both at two successive checks. Returns the steps run."""
+                progress=None, unbalanced_force=None):
+    """Run until the plate stress is within `tolerance` of the target and the unbalanced-
+    force ratio is below `unbalanced`, both at two successive checks. Returns the steps run.
+    unbalanced_force: the ratio's function (default YADE's utils.unbalancedForce, right for
+    spheres; for clumps use subballast.unbalanced_force_ratio)."""
     start = O.iter
     ok = 0
     # Lower the plate to just above the highest grain rather than leave it at the top of the
@@ -389,7 +400,7 @@ def consolidate(box: ShearBox, servo, tolerance=0.01, unbalanced=0.02, check_eve
     while O.iter - start < max_steps:
         O.run(check_every, True)
         err = abs(servo.measuredStress - servo.targetStress) / servo.targetStress
-        ub = utils.unbalancedForce()
+        ub = (unbalanced_force or utils.unbalancedForce)()
         if progress:
             progress(O.iter, servo.measuredStress, ub)
         ok = ok + 1 if (err < tolerance and ub < unbalanced) else 0
@@ -410,7 +421,7 @@ class ShearRun:
 
 def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path: str, d50_m: float,
           density_kg_m3: float, record_every_m: float = 1e-3, check_every: int = 20, integral_steps: float = 400,
-          progress=True):
+          progress=True, recorder=None):
     """Drive the moving half along +x at `velocity_m_s` until it has travelled `distance_m`,
     recording every `record_every_m` (see ShearRecorder) to `csv_path`. Reports the inertial
     number (see inertial_number) and warns when it exceeds 1e-3 (not quasi-static).
@@ -418,7 +429,10 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     While shearing, the servo runs with servo_for_packed_sample() settings, among them an
     integral part over `integral_steps` steps (see NormalStressServo.integralSteps): the
     sample contracts and dilates at a rate set by the shear velocity, and the proportional
-    servo alone would lag by that rate over its gain."""
+    servo alone would lag by that rate over its gain.
+
+    recorder: a ShearRecorder to go on with (a test sheared in segments, or resumed from a
+    checkpoint); distance_m is then counted from its start and no first row is forced."""
     if not velocity_m_s > 0:
         raise ValueError(f"shear velocity = {velocity_m_s} m/s is invalid: expected > 0")
     if not distance_m > 0:
@@ -429,9 +443,12 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
         msg += f"  WARNING: I > {INERTIAL_NUMBER_LIMIT:g}, the test is not quasi-static"
     print(msg, flush=True)
     servo_for_packed_sample(servo, integral_steps)
-    rec = ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=servo.targetStress,
-                        every_m=record_every_m)
-    rec(force=True)
+    if recorder is None:
+        rec = ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=servo.targetStress,
+                            every_m=record_every_m)
+        rec(force=True)
+    else:   # go on with a record: distance_m is counted from its start
+        rec = recorder
     set_shear_velocity(box, velocity_m_s)
     from . import bonds
     bonds.insert_before_integrator(pyrunner(rec, check_every, label="shearRecorder"))

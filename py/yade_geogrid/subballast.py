@@ -376,14 +376,12 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
     doc). Returns a Sample whose summary holds the figures of each stage.
     stop_after: 'place' or 'grow' to stop early (tests).
     grid: a grids.Installation already in the box: grains are placed above and below its
-    guarded slab (the sample's mass is that of the box volume less the slab's). Generating a
-    sample around a grid is not finished: only the placement is (growParticles would also
-    grow the grid's spheres)."""
+    guarded slab (the sample's mass is that of the box volume less the slab's); the grid is
+    held still and the guard walls keep the slab clear during growth and compaction; then the
+    guards are removed and the upper layer settles onto the grid under the compaction stress
+    (still soft), and the grid is released once Table 3's stiffness is back."""
     from yade import O, utils
     from . import bonds, shearbox as sb
-    if grid is not None and stop_after != "place":
-        raise NotImplementedError("generating a sample around an installed grid is not finished (growth would grow the "
-                                  "grid's spheres too): only stop_after='place' is supported with grid=")
     t0 = time.time()
     rng = np.random.default_rng(seed)
     shapes = grain_shapes(p.spheres_per_clump, library)
@@ -450,6 +448,11 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
             st = O.bodies[i].state
             st.vel = st.angVel = (0, 0, 0)
 
+    if grid is not None:
+        # held still until Table 3's stiffness is back: growParticles grows every dynamic body,
+        # and the soft stages' time step is far above the bonded sheet's critical one
+        for i in grid.grid.ids:
+            O.bodies[i].dynamic = False
     bonds.insert_before_integrator(sb.pyrunner(grow, p.growth_interval, label="growth"))
     if p.quench_interval:
         bonds.insert_before_integrator(sb.pyrunner(quench, p.quench_interval, label="quench"))
@@ -490,6 +493,11 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
         return False
 
     settled = until_plate_stops("compaction", p.compaction_max_steps)
+    if grid is not None and grid.guards:
+        # the guard walls come out now, while the contacts are still soft: the upper layer
+        # settles onto the (still held) grid in a few hundred steps rather than many thousands
+        grid.remove_guards()
+        s["guards_removed_settled"] = until_plate_stops("guards removed", p.compaction_max_steps)
     gamma, n, h = unit_weight(box, cids)
     s.update(compaction_steps=O.iter - it0, compaction_seconds=time.time() - t1, compaction_settled=settled,
              compacted_unit_weight_kN_per_m3=gamma, compacted_porosity=n)
@@ -501,6 +509,14 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
                                        f"stress {servo.measuredStress / 1e3:.2f} kPa  dt {O.dt:.2e} s  "
                                        f"{time.time() - t0:6.0f} s", flush=True)) if progress else None)
     check_calm(cids, "stiffness restored")
+    if grid is not None:
+        from . import grids
+        for i in grid.grid.ids:
+            O.bodies[i].dynamic = True
+            O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
+        for i in grid.secured:
+            O.bodies[i].state.blockedDOFs = "xyz"
+        grids.refresh_timestep(grid.grid.ids)
     s.update(restore_steps=O.iter - it0, restore_seconds=time.time() - t1)
     # friction restored under the compaction stress, until the plate stops
     set_grain_friction(mat, p.params.friction)
