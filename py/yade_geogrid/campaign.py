@@ -77,6 +77,25 @@ def _save_state(out_dir, state):
     os.replace(path + ".tmp", path)
 
 
+def _truncate_csv(path, keep):
+    """Drop the data rows of a CSV (comment lines and header kept) for which keep(row dict)
+    is false, atomically: rows a run wrote after its last checkpoint, before it resumes."""
+    if not os.path.exists(path):
+        return
+    import csv
+    with open(path) as fh:
+        lines = fh.readlines()
+    head = [ln for ln in lines if ln.startswith("#")]
+    body = [ln for ln in lines if not ln.startswith("#")]
+    if not body:
+        return
+    names = next(csv.reader([body[0]]))
+    kept = [ln for ln in body[1:] if ln.strip() and keep(dict(zip(names, next(csv.reader([ln])))))]
+    with open(path + ".tmp", "w") as fh:
+        fh.writelines(head + [body[0]] + kept)
+    os.replace(path + ".tmp", path)
+
+
 def _prepare(case, out_dir, preset, geometry, progress):
     from yade import O
     from . import shearbox as sb
@@ -99,7 +118,8 @@ def _prepare(case, out_dir, preset, geometry, progress):
 def _snapshot(box, out_dir, pct, grid_ref):
     from . import micromechanics as mm
     g = box.geometry
-    mm.polar_recorder(os.path.join(out_dir, "polar.csv"), label=f"polar{pct}")()
+    mm.polar_recorder(os.path.join(out_dir, "polar.csv"), label=f"polar{pct}",
+                      strain=(box.moving[0], g.length_m))()
     mm.contact_force_profile(0.0, g.height_m, g.height_m / 20).to_csv(os.path.join(out_dir, f"force_profile_{pct}.csv"))
     if grid_ref is not None:
         mm.bond_strains(grid_ref).to_csv(os.path.join(out_dir, f"grid_strain_{pct}.csv"))
@@ -134,19 +154,25 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
         servo = [e for e in O.engines if e.__class__.__name__ == "NormalStressServo"][0]
         rec = sb.ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=case.normal_stress_Pa,
                                fresh=False, **state["recorder"])
+        # rows written after the checkpoint are written again from it
+        _truncate_csv(csv_path, lambda r: float(r["shear_displacement_mm"]) <= 1e3 * rec.last_m + 1e-6)
+        for name in ("fabric.csv", "polar.csv"):
+            _truncate_csv(os.path.join(out_dir, name), lambda r: float(r["iteration"]) <= O.iter)
         if progress:
             print(f"resuming {out_dir} at {1e3 * rec.displacement_m():.2f} mm", flush=True)
     else:
         box = sb.load_scene(os.path.join(out_dir, "prepared.yade.gz"))
         servo = sb.normal_stress_servo(box, case.normal_stress_Pa)
         O.engines = sb.engines(box, servo)
-        if state["grid_ids"]:
-            grids.refresh_timestep(state["grid_ids"])   # the new time stepper does not see stress-free bonds
+        if state["grid_ids"]:   # the preparation's grid mass scale and weight, and the bonded sheet's time step
+            grids.scale_grid_mass(state["grid_ids"], state["sample"]["grid_mass_scale"])
+            grids.refresh_timestep(state["grid_ids"])
         sb.consolidate(box, servo, unbalanced_force=lambda: subballast.unbalanced_force_ratio(state["clump_ids"]))
         if os.path.exists(csv_path):
             os.remove(csv_path)     # rows of an attempt that never reached its first checkpoint
         rec = sb.ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=case.normal_stress_Pa)
-    v = case.velocity_m_s or sb.quasi_static_velocity(state["density_kg_m3"], case.normal_stress_Pa)
+    v = case.velocity_m_s or sb.quasi_static_velocity(state["density_kg_m3"], case.normal_stress_Pa,
+                                                      p.shear_inertial_number)
     grid_ref = None
     if state["grid_ids"]:
         ref_path = os.path.join(out_dir, "grid_reference.npz")
@@ -166,6 +192,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
             if pct not in done and dh >= eps * box.geometry.length_m - 1e-9:
                 _snapshot(box, out_dir, pct, grid_ref)
                 done.append(pct)
+                _save_state(out_dir, state)
         if dh >= case.distance_m - 1e-12 or (stop_after_m is not None and dh >= stop_after_m - 1e-12):
             break
         target = min(case.distance_m, (math.floor(dh / (case.checkpoint_mm * 1e-3) + 1e-9) + 1) * case.checkpoint_mm * 1e-3)
@@ -173,7 +200,8 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
             if dh < eps * box.geometry.length_m < target:
                 target = eps * box.geometry.length_m
         run = sb.shear(box, servo, v, target, csv_path, state["d50_m"], state["density_kg_m3"], progress=progress,
-                       recorder=rec)
+                       recorder=rec, inertial_limit=max(sb.INERTIAL_NUMBER_LIMIT, 1.01 * p.shear_inertial_number),
+                       total_m=case.distance_m)
         state["inertial_number"] = run.inertial_number
         sb.save_scene(box, os.path.join(out_dir, "checkpoint.yade.gz"))
         state.update(checkpoint=True, recorder=rec.state())
@@ -198,3 +226,157 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
     plots.shear_curves([(csv_path, label)], os.path.join(out_dir, "shear.png"))
     plots.fabric_evolution([(os.path.join(out_dir, "fabric.csv"), label)], os.path.join(out_dir, "fabric.png"))
     return summary
+
+
+# ----------------------------------------------------------------------------------------
+# The paper's campaign (§3.4 step 7): cases, a yade-batch table, the report
+
+@dataclass(frozen=True)
+class CampaignCase:
+    """One run of the campaign: its group (what the report averages over seeds) and case."""
+    group: str
+    case: ShearCase
+
+    @property
+    def name(self):
+        return f"{self.group}_s{self.case.seed}"
+
+
+def paper_cases(preset="quick", seeds=3):
+    """The paper's cases, each with seeds 1..seeds: unreinforced at 6.7, 20.5 and 45 kPa; the
+    friction study at 35 kPa (mu = 0.5, 0.7, 0.85, 1.0); BG1, BG2 and TG3 at 6.7 kPa. Every
+    case runs with the same preset (Tables 2 and 3, the grid calibration)."""
+    if not (isinstance(seeds, int) and seeds >= 1):
+        raise ValueError(f"seeds = {seeds!r} is invalid: expected an integer >= 1")
+    subballast.preset(preset)
+    groups = [(f"none_{s:g}kPa", dict(grid="none", normal_stress_Pa=s * 1e3)) for s in (6.7, 20.5, 45.0)]
+    groups += [(f"none_35kPa_mu{mu:g}", dict(grid="none", normal_stress_Pa=35e3, friction=mu)) for mu in (0.5, 0.7, 0.85, 1.0)]
+    groups += [(f"{g}_6.7kPa", dict(grid=g, normal_stress_Pa=6.7e3)) for g in ("BG1", "BG2", "TG3")]
+    return [CampaignCase(name, ShearCase(preset=preset, seed=seed, **kw)) for name, kw in groups
+            for seed in range(1, seeds + 1)]
+
+
+TABLE_COLUMNS = ("description", "grid", "normalStress", "friction", "seed", "preset", "distance", "out")
+
+
+def write_table(cases, out_dir, path):
+    """A yade-batch parameter table of `cases` (one line each; values are Python literals, as
+    yade.utils.readParamsFromTable evaluates them), each run writing to out_dir/<name>.
+    Cases whose out_dir/<name>/summary.json exists are left out (done). Returns the lines
+    written (without the header)."""
+    rows = []
+    for c in cases:
+        d = os.path.join(out_dir, c.name)
+        if os.path.exists(os.path.join(d, "summary.json")):
+            continue
+        k = c.case
+        rows.append([c.name, repr(k.grid), repr(k.normal_stress_Pa), repr(k.friction), repr(k.seed), repr(k.preset),
+                     repr(k.distance_m), repr(os.path.abspath(d))])
+    with open(path + ".tmp", "w") as fh:
+        fh.write("# yade-geogrid direct shear campaign: run with\n#   scripts/yade-batch TABLE scripts/campaign_job.py\n")
+        fh.write(" ".join(TABLE_COLUMNS) + "\n")
+        for r in rows:
+            if any(" " in v for v in r):
+                raise ValueError(f"table value with a space in {r}: yade-batch splits on blanks; use another --out")
+            fh.write(" ".join(r) + "\n")
+    os.replace(path + ".tmp", path)
+    return rows
+
+
+def case_from_table_params(p):
+    """ShearCase of a yade-batch job's parameters (yade.params.table)."""
+    return ShearCase(grid=p.grid, normal_stress_Pa=float(p.normalStress), friction=p.friction, seed=int(p.seed),
+                     preset=p.preset, distance_m=float(p.distance))
+
+
+def _results_from_csv(path):
+    """(eps_s, tau/sigma_n, eps_n) arrays of a results.csv."""
+    from . import shearbox as sb
+    rows = sb.read_record(path)
+    return (np.array([r["shear_strain"] for r in rows]), np.array([r["stress_ratio"] for r in rows]),
+            np.array([r["normal_strain"] for r in rows]))
+
+
+def case_figures(path):
+    """Peak tau/sigma_n, eps_s at the peak and eps_n at eps_s = 10 % (at the end when the
+    record is shorter: then flagged) of one results.csv."""
+    es, ratio, en = _results_from_csv(path)
+    k = int(np.argmax(ratio))
+    reached = es[-1] >= 0.10 - 1e-9
+    return dict(peak_stress_ratio=float(ratio[k]), shear_strain_at_peak=float(es[k]),
+                normal_strain_at_10pct=float(np.interp(0.10, es, en)) if reached else float(en[-1]),
+                reached_10pct=bool(reached), final_shear_strain=float(es[-1]))
+
+
+def report(out_dir, md_name="REPORT.md"):
+    """From the runs' CSVs in out_dir/<group>_s<seed>/ alone: per group the replicate mean and
+    spread (sample standard deviation; the range when two seeds) of the figures of
+    case_figures, the curves tau/sigma_n and eps_n against eps_s with mean and min-max band
+    over seeds (figures like the paper's Figs. 6-10), fabric evolution (Fig. 11) and the polar
+    histograms at eps_s = 0, 5, 10 % of seed 1 (Fig. 12), and a Markdown report. Returns the
+    per-group table (dict)."""
+    from . import plots
+    runs = {}
+    for name in sorted(os.listdir(out_dir)):
+        d = os.path.join(out_dir, name)
+        if os.path.isfile(os.path.join(d, "results.csv")) and "_s" in name:
+            group, seed = name.rsplit("_s", 1)
+            if seed.isdigit():
+                runs.setdefault(group, []).append((int(seed), d))
+    if not runs:
+        raise FileNotFoundError(f"no runs in {out_dir}: expected directories <group>_s<seed> holding results.csv")
+    table = {}
+    for group, rs in runs.items():
+        figs = [case_figures(os.path.join(d, "results.csv")) for _, d in sorted(rs)]
+        row = dict(seeds=[s for s, _ in sorted(rs)])
+        for k in ("peak_stress_ratio", "shear_strain_at_peak", "normal_strain_at_10pct", "final_shear_strain"):
+            v = np.array([f[k] for f in figs])
+            row[k] = float(v.mean())
+            row[k + "_sd"] = float(v.std(ddof=1)) if len(v) > 1 else float("nan")
+        row["all_reached_10pct"] = all(f["reached_10pct"] for f in figs)
+        table[group] = row
+    figures = []
+    sets = [("unreinforced", [g for g in table if g.startswith("none_") and "mu" not in g]),
+            ("friction", [g for g in table if "_mu" in g]),
+            ("reinforced_6.7kPa", [g for g in table if g.endswith("_6.7kPa")])]
+    for title, groups in sets:
+        if not groups:
+            continue
+        png = os.path.join(out_dir, f"shear_{title}.png")
+        plots.shear_bands([(g, [os.path.join(d, "results.csv") for _, d in sorted(runs[g])]) for g in groups], png,
+                          title=title.replace("_", " "))
+        figures.append(png)
+    fab = [(os.path.join(d, "fabric.csv"), g) for g in table for s, d in runs[g] if s == min(table[g]["seeds"])
+           and os.path.exists(os.path.join(d, "fabric.csv")) and g.endswith("_6.7kPa")]
+    if fab:
+        png = os.path.join(out_dir, "fabric_6.7kPa.png")
+        plots.fabric_evolution(fab, png, title="fabric, 6.7 kPa (first seed)")
+        figures.append(png)
+    from . import micromechanics as mm
+    for g in table:
+        d = dict(runs[g])[min(table[g]["seeds"])]
+        pol = os.path.join(d, "polar.csv")
+        if os.path.exists(pol):
+            snaps = mm.read_polar(pol)
+            if snaps:
+                png = os.path.join(out_dir, f"polar_{g}.png")
+                plots.polar_rose([(s, f"eps_s = {100 * e:g} %") for s, e in zip(snaps, SNAPSHOT_STRAINS)], png,
+                                 title=f"{g}: contact normals")
+                figures.append(png)
+    lines = [f"# Direct shear campaign: {out_dir}", "",
+             "Figures from the runs' CSVs (`scripts/geogrid report DIR`); mean +- sample standard deviation over the "
+             "seeds. eps_n is compression positive; when a run stopped before eps_s = 10 % its last value is used "
+             "(column 'to 10 %').", "",
+             "| case | seeds | peak tau/sigma_n | eps_s at peak [%] | eps_n at 10 % [%] | to 10 % |",
+             "|---|---|---|---|---|---|"]
+    for g, r in table.items():
+        lines.append(f"| {g} | {len(r['seeds'])} | {r['peak_stress_ratio']:.3f} +- {r['peak_stress_ratio_sd']:.3f} | "
+                     f"{100 * r['shear_strain_at_peak']:.2f} +- {100 * r['shear_strain_at_peak_sd']:.2f} | "
+                     f"{100 * r['normal_strain_at_10pct']:.2f} +- {100 * r['normal_strain_at_10pct_sd']:.2f} | "
+                     f"{'yes' if r['all_reached_10pct'] else 'no'} |")
+    lines += ["", "## Figures", ""] + [f"![{os.path.basename(f)}]({os.path.basename(f)})" for f in figures]
+    with open(os.path.join(out_dir, md_name), "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    with open(os.path.join(out_dir, "report.json"), "w") as fh:
+        json.dump(table, fh, indent=1)
+    return table

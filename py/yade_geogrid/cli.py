@@ -9,8 +9,8 @@ import time
 
 def _positive_int(s):
     v = int(s)
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"{s} is invalid: expected an integer >= 0")
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{s} is invalid: expected an integer >= 1")
     return v
 
 
@@ -100,6 +100,54 @@ def cmd_shear(a):
     return 0
 
 
+def _source_dir():
+    d = os.environ.get("GEOGRID_SOURCE_DIR")
+    if not d or not os.path.isfile(os.path.join(d, "scripts", "campaign_job.py")):
+        raise FileNotFoundError(f"GEOGRID_SOURCE_DIR = {d!r} is not a yade-geogrid checkout: run this through "
+                                "scripts/geogrid")
+    return d
+
+
+def cmd_campaign(a):
+    import subprocess
+    from . import campaign
+    cases = campaign.paper_cases(a.preset, a.seeds)
+    out = _out_dir(os.path.abspath(a.out))
+    table = os.path.join(out, "campaign.table")
+    todo = campaign.write_table(cases, out, table)
+    print(f"campaign: {len(cases)} runs ({len(cases) // a.seeds} cases x {a.seeds} seeds), {len(cases) - len(todo)} "
+          f"already done; table {table}", flush=True)
+    if todo and not a.table_only:
+        src = _source_dir()
+        os.makedirs(os.path.join(out, "logs"), exist_ok=True)
+        cmd = [os.path.join(src, "scripts", "yade-batch"), "-j", str(a.jobs * a.job_threads), "--job-threads",
+               str(a.job_threads), "--log", os.path.join(out, "logs", "@.log"), "--plot-update", "0",
+               "--refresh", "300", table, os.path.join(src, "scripts", "campaign_job.py")]
+        print("campaign: " + " ".join(cmd), flush=True)
+        t0 = time.time()
+        rc = subprocess.call(cmd)
+        print(f"campaign: yade-batch exited with {rc} after {time.time() - t0:.0f} s", flush=True)
+        todo = campaign.write_table(cases, out, table)
+        if todo:
+            print(f"campaign: {len(todo)} runs unfinished (see {out}/logs); the same command resumes them",
+                  file=sys.stderr)
+            return 1
+    if not a.table_only:
+        campaign.report(out)
+        print(f"campaign: report {os.path.join(out, 'REPORT.md')}")
+    return 0
+
+
+def cmd_report(a):
+    from . import campaign
+    if not os.path.isdir(a.dir):
+        raise FileNotFoundError(f"{a.dir} is not a directory: expected a campaign's --out")
+    table = campaign.report(a.dir)
+    print(json.dumps(table, indent=1))
+    print(f"report: {os.path.join(a.dir, 'REPORT.md')}")
+    return 0
+
+
 def _grid_name(s):
     from . import grids
     if s not in grids.GRIDS:
@@ -153,9 +201,20 @@ def parser():
     h.add_argument("--friction", type=float, default=None, help="grain friction mu (default Table 3's 0.85)")
     h.add_argument("--distance", type=_positive_float, default=30.0, help="shear displacement [mm] (default 30)")
     h.add_argument("--velocity", type=_positive_float, default=None,
-                   help="shear velocity [m/s] (default: inertial number 1e-3)")
+                   help="shear velocity [m/s] (default: the preset's inertial number, quick 1e-2, paper 1e-3)")
     h.add_argument("--out", required=True, help="output directory (created if needed; a run there is resumed)")
     h.set_defaults(fn=cmd_shear)
+    c = sub.add_parser("campaign", help="the paper's cases x seeds through yade-batch (resumable), then the report")
+    c.add_argument("--preset", default="quick", help="sample preset: quick (default) or paper")
+    c.add_argument("--seeds", type=_positive_int, default=3, help="seeds per case (default 3)")
+    c.add_argument("--jobs", type=_positive_int, default=2, help="runs at a time (default 2)")
+    c.add_argument("--job-threads", type=_positive_int, default=1, help="OpenMP threads per run (default 1)")
+    c.add_argument("--table-only", action="store_true", help="write DIR/campaign.table and stop (e.g. for a cluster)")
+    c.add_argument("--out", required=True, help="output directory: one subdirectory per run")
+    c.set_defaults(fn=cmd_campaign)
+    r = sub.add_parser("report", help="figures and REPORT.md of a campaign directory, from its CSVs")
+    r.add_argument("dir", help="the campaign's --out")
+    r.set_defaults(fn=cmd_report)
     return ap
 
 
@@ -163,7 +222,7 @@ def main(argv):
     from . import subballast
     ap = parser()
     a = ap.parse_args(argv)
-    if a.command in ("sample", "shear") and a.preset not in subballast.PRESETS:
+    if a.command in ("sample", "shear", "campaign") and a.preset not in subballast.PRESETS:
         ap.error(f"--preset {a.preset!r} is unknown: expected one of {', '.join(sorted(subballast.PRESETS))}")
     try:
         return a.fn(a)

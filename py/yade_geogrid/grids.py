@@ -418,15 +418,48 @@ def bonded_timestep(ids, safety=0.8):
 
 
 def refresh_timestep(ids):
-    """Cap the scene's time step at the bonded spheres' critical one (bonded_timestep): as the
-    maxDt of its GlobalStiffnessTimeStepper when there is one, else directly on O.dt."""
+    """Cap the scene's time step at the bonded spheres' critical one (bonded_timestep, for
+    their current masses): as the maxDt of its GlobalStiffnessTimeStepper when there is one
+    (replacing an earlier cap), else directly on O.dt."""
     from yade import O
     ts = [e for e in O.engines if e.__class__.__name__ == "GlobalStiffnessTimeStepper"]
     cap = bonded_timestep(ids, ts[0].timestepSafetyCoefficient if ts else 0.8)
     if ts:
-        ts[0].maxDt = min(ts[0].maxDt, cap) if ts[0].maxDt > 0 else cap
+        ts[0].maxDt = cap
     O.dt = min(O.dt, cap)
     return O.dt
+
+
+GRID_WEIGHT_LABEL = "gridWeight"
+
+
+def scale_grid_mass(ids, scale):
+    """Set the mass and inertia of the grid spheres `ids` to `scale` (>= 1) x their true values
+    (density x 4/3 pi r^3, 2/5 m r^2): mass scaling of the light sheet only, which raises its
+    critical time step by sqrt(scale). Their weight stays the true one: for scale > 1 a
+    GravityEngine labelled gridWeight, acting on the grid's mask bit only and placed before
+    NewtonIntegrator, pulls them by -(1 - 1/scale) x NewtonIntegrator.gravity (scale 1
+    removes it). Call refresh_timestep afterwards."""
+    from yade import O
+    from yade.wrapper import GravityEngine
+    from . import micromechanics
+    if not scale >= 1:
+        raise ValueError(f"grid mass scale = {scale} is invalid: expected a factor >= 1")
+    for i in ids:
+        b = O.bodies[i]
+        r = b.shape.radius
+        m = scale * b.material.density * 4.0 / 3.0 * math.pi * r ** 3
+        b.state.mass = m
+        b.state.inertia = (0.4 * m * r * r,) * 3
+    eng = [e for e in O.engines if getattr(e, "label", "") != GRID_WEIGHT_LABEL]
+    if scale > 1:
+        newton = [k for k, e in enumerate(eng) if e.__class__.__name__ == "NewtonIntegrator"]
+        if not newton:
+            raise RuntimeError("scale_grid_mass: no NewtonIntegrator in O.engines to take the gravity from")
+        g = eng[newton[0]].gravity
+        eng.insert(newton[0], GravityEngine(gravity=-(1.0 - 1.0 / scale) * g, mask=micromechanics.GRID_MASK,
+                                            label=GRID_WEIGHT_LABEL))
+    O.engines = eng
 
 
 @dataclass
@@ -447,6 +480,10 @@ class Installation:
 
 
 SECURE_MODES = ("walls", "none")
+#: groupMask of the moving half's walls once a grid is installed: they touch the grains (which
+#: carry this bit, subballast.GRAIN_MASK) but not the grid (GRID_GROUP_MASK lacks it)
+MOVING_WALL_MASK = 2
+SECURED_DOFS = "xy"      # what secure="walls" blocks of the spheres at the walls
 
 
 def install_in_box(box, name, params=None, secure="walls", secure_margin_m=0.004, guard_gap_m=5e-5,
@@ -455,8 +492,11 @@ def install_in_box(box, name, params=None, secure="walls", secure_margin_m=0.004
     temporary rigid walls just above and below it.
 
     secure         'walls': the grid spheres within secure_margin_m of the box's side walls
-                   have their translations blocked (the sheet's ends are held by the walls,
-                   as a grid clamped to the box), 'none': the sheet is free.
+                   have their horizontal translations blocked (the sheet's ends are held by
+                   the walls, as a grid clamped to the box, yet free to settle vertically
+                   with the layer beneath: a sheet pinned at a fixed height would carry the
+                   upper layer as a drum, over an unloaded lower layer), 'none': the sheet is
+                   free.
     guard_gap_m    clear gap between the grid's spheres and each guard wall [m] (0.05 mm) and
     guard_thickness_m  their thickness (0.2 mm): the guards hold the grains just off the
                    grid, so that once they are removed the layers close in by a fraction of
@@ -464,8 +504,15 @@ def install_in_box(box, name, params=None, secure="walls", secure_margin_m=0.004
                    and the grid to sag onto the lower one, which at the bonded grid's time
                    step costs many thousands of steps).
     sheet          a GridSheet (default: build_sheet of the box's plan).
+    The grid lies across the gap between the two halves, held by the fixed half: the moving
+    half's walls are given groupMask MOVING_WALL_MASK, so that they slide past the sheet's
+    ends instead of ploughing into them. Grains then need that bit in their groupMask to
+    touch those walls: subballast's grains have it (GRAIN_MASK), and the bodies already in
+    the scene other than walls get it here; a body added later with YADE's default mask 1
+    would pass through the moving half's walls.
     Returns an Installation (call remove_guards() before shearing)."""
     from yade import O, utils
+    from . import micromechanics
     spec = grid(name)
     if secure not in SECURE_MODES:
         raise ValueError(f"secure = {secure!r} is invalid: expected one of {', '.join(SECURE_MODES)}")
@@ -487,13 +534,19 @@ def install_in_box(box, name, params=None, secure="walls", secure_margin_m=0.004
         guards.append(O.bodies.append(utils.box(center=(g.length_m / 2, g.width_m / 2, (z0 + z1) / 2),
                                                 extents=(g.length_m / 2, g.width_m / 2, (z1 - z0) / 2),
                                                 fixed=True, material=mat)))
+    for i in box.moving:
+        O.bodies[i].groupMask = MOVING_WALL_MASK
+    walls = set(box.lower) | set(box.upper) | {box.plate} | set(guards)
+    for b in O.bodies:
+        if b is not None and b.id not in walls and not b.groupMask & micromechanics.GRID_MASK:
+            b.groupMask |= MOVING_WALL_MASK
     secured = []
     if secure == "walls":
         for i in gb.ids:
             x, y, _ = O.bodies[i].state.pos
             r = O.bodies[i].shape.radius
             if min(x, g.length_m - x, y, g.width_m - y) - r < secure_margin_m:
-                O.bodies[i].state.blockedDOFs = "xyz"
+                O.bodies[i].state.blockedDOFs = SECURED_DOFS
                 O.bodies[i].state.vel = (0, 0, 0)     # blocked DOFs keep their velocity
                 secured.append(i)
     return Installation(gb, guards, secured, (lo - guard_thickness_m, hi + guard_thickness_m), n_bonds)

@@ -37,6 +37,32 @@ def shear_curves(records, out_png, title=""):
     return _save(fig, out_png, title, dpi=120)
 
 
+def shear_bands(groups, out_png, title=""):
+    """Replicate mean (line) and min-max band over seeds of the shear stress ratio and the
+    normal strain against shear strain (the paper's Figs. 6-10 with replicates). `groups`:
+    list of (label, [csv_path of each seed]); curves are compared on the strains all of a
+    group's records reach."""
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    for k, (label, paths) in enumerate(groups):
+        recs = [read_record(p) for p in paths]
+        end = min(r[-1]["shear_strain"] for r in recs)
+        es = np.linspace(0.0, end, max(2, len(recs[0])))
+        for ax, key, scale in ((a, "stress_ratio", 1.0), (b, "normal_strain", 100.0)):
+            ys = np.array([np.interp(es, [row["shear_strain"] for row in r], [row[key] * scale for row in r])
+                           for r in recs])
+            ax.plot(es * 100, ys.mean(axis=0), color=f"C{k}", label=f"{label} (n={len(recs)})")
+            if len(recs) > 1:
+                ax.fill_between(es * 100, ys.min(axis=0), ys.max(axis=0), color=f"C{k}", alpha=0.25, lw=0)
+    a.set_xlabel("shear strain $\\varepsilon_s$ (%)")
+    a.set_ylabel("shear stress ratio $\\tau/\\sigma_n$")
+    b.set_xlabel("shear strain $\\varepsilon_s$ (%)")
+    b.set_ylabel("normal strain $\\varepsilon_n$ (%), compression positive")
+    for ax in (a, b):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    return _save(fig, out_png, title, dpi=120)
+
+
 def fabric_evolution(records, out_png, title=""):
     """Principal fabric values F11 >= F22 >= F33 against shear strain (the paper's Fig. 11).
     `records`: list of (FabricTensorRecorder csv, label)."""

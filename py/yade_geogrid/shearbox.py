@@ -239,6 +239,7 @@ class ShearRecorder:
     start_plate: float = float("nan")
     height0_m: float = float("nan")
     next_m: float = 0.0
+    last_m: float = -math.inf   # displacement of the last row written [m]
     rows: list = field(default_factory=list)
     _sums: list = field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0, 0])
     fresh: bool = True    # False: continue a record from a saved state() (start_x ... next_m given)
@@ -254,7 +255,7 @@ class ShearRecorder:
     def state(self):
         """What a continued recorder needs (ShearRecorder(..., fresh=False, **state()))."""
         return dict(every_m=self.every_m, start_x=self.start_x, start_plate=self.start_plate,
-                    height0_m=self.height0_m, next_m=self.next_m)
+                    height0_m=self.height0_m, next_m=self.next_m, last_m=self.last_m)
 
     def start(self):
         """Take the current state as the start of shearing (displacements are relative to it)."""
@@ -298,6 +299,7 @@ class ShearRecorder:
             csv.writer(fh).writerow(f"{row[n]:.9g}" for n, _ in RECORD_COLUMNS)
             fh.flush()
         self.rows.append(row)
+        self.last_m = dh
         while self.next_m <= dh + 1e-12:
             self.next_m += self.every_m
         return row
@@ -421,10 +423,10 @@ class ShearRun:
 
 def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path: str, d50_m: float,
           density_kg_m3: float, record_every_m: float = 1e-3, check_every: int = 20, integral_steps: float = 400,
-          progress=True, recorder=None):
+          progress=True, recorder=None, inertial_limit=INERTIAL_NUMBER_LIMIT, total_m=None):
     """Drive the moving half along +x at `velocity_m_s` until it has travelled `distance_m`,
     recording every `record_every_m` (see ShearRecorder) to `csv_path`. Reports the inertial
-    number (see inertial_number) and warns when it exceeds 1e-3 (not quasi-static).
+    number (see inertial_number) and warns when it exceeds inertial_limit (1e-3: not quasi-static).
 
     While shearing, the servo runs with servo_for_packed_sample() settings, among them an
     integral part over `integral_steps` steps (see NormalStressServo.integralSteps): the
@@ -432,17 +434,22 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     servo alone would lag by that rate over its gain.
 
     recorder: a ShearRecorder to go on with (a test sheared in segments, or resumed from a
-    checkpoint); distance_m is then counted from its start and no first row is forced."""
+    checkpoint); distance_m is then counted from its start and no first row is forced.
+    total_m: the whole test's distance, when this call shears one segment of it (the
+    progress line's time left is then that of the whole test)."""
     if not velocity_m_s > 0:
         raise ValueError(f"shear velocity = {velocity_m_s} m/s is invalid: expected > 0")
     if not distance_m > 0:
         raise ValueError(f"shear distance = {distance_m} m is invalid: expected > 0")
     inum = inertial_number(velocity_m_s, d50_m, density_kg_m3, servo.targetStress)
     msg = f"shear: v = {velocity_m_s:g} m/s, inertial number I = {inum:.2e}"
-    if inum > INERTIAL_NUMBER_LIMIT:
-        msg += f"  WARNING: I > {INERTIAL_NUMBER_LIMIT:g}, the test is not quasi-static"
+    if inum > inertial_limit:
+        msg += f"  WARNING: I > {inertial_limit:g}, the test is not quasi-static"
     print(msg, flush=True)
-    servo_for_packed_sample(servo, integral_steps)
+    # the plate must be free to rise as fast as the sample dilates, up to the shear velocity
+    # itself (a dilatancy angle below 45 degrees): a slower cap turns shearing into
+    # constant-volume loading, and the normal stress climbs without bound
+    servo_for_packed_sample(servo, integral_steps, max_velocity_m_s=max(servo.maxVelocity, velocity_m_s))
     if recorder is None:
         rec = ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=servo.targetStress,
                             every_m=record_every_m)
@@ -453,7 +460,7 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     from . import bonds
     bonds.insert_before_integrator(pyrunner(rec, check_every, label="shearRecorder"))
     t0, it0 = time.time(), O.iter
-    last_print = t0
+    last_print, dh0 = t0, rec.displacement_m()
     try:
         while rec.displacement_m() < distance_m - 1e-12:
             remaining = distance_m - rec.displacement_m()
@@ -462,13 +469,13 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
             now = time.time()
             if progress and (now - last_print > 10 or rec.displacement_m() >= distance_m - 1e-12):
                 dh = rec.displacement_m()
-                rate = dh / (now - t0) if now > t0 else 0.0
-                left = (distance_m - dh) / rate if rate > 0 else float("nan")
+                rate = (dh - dh0) / (now - t0) if now > t0 else 0.0
+                left = ((total_m or distance_m) - dh) / rate if rate > 0 else float("nan")
                 print(f"  step {O.iter}  shear {dh * 1e3:6.2f} mm  eps_s {dh / box.geometry.length_m:6.2%}  "
                       f"tau/sigma {rec.rows[-1]['stress_ratio'] if rec.rows else float('nan'):.3f}  "
                       f"{rate * 1e3 * 60:.2f} mm/min  time left {left:.0f} s", flush=True)
                 last_print = now
-        if rec.rows[-1]["shear_displacement_mm"] < distance_m * 1e3 - 1e-9:
+        if rec.last_m < distance_m - 1e-9:
             rec(force=True)  # the final row, at the full distance
     finally:
         set_shear_velocity(box, 0.0)

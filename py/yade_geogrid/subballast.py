@@ -63,8 +63,9 @@ from . import clumps, gradation, materials
 
 G = 9.81
 TARGET_UNIT_WEIGHT_KN_M3 = 18.5
-#: groupMask of grains (YADE's default): the grid bodies add micromechanics.GRID_MASK
-GRAIN_MASK = 1
+#: groupMask of grains: YADE's default bit 1 (walls, plate, grid) and grids.MOVING_WALL_MASK (2),
+#: the bit of the moving half's walls once a grid is installed (those walls must not touch the grid)
+GRAIN_MASK = 1 | 2
 
 
 @dataclass(frozen=True)
@@ -90,6 +91,10 @@ class SamplePreset:
     damping: float = 0.7
     growth_plate: str = "lid"           # growth: plate held until loaded to the compaction stress ("lid") or servo from the start
     prep_stiffness_factor: float = 1e-3  # contact stiffness x this during growth and compaction (see the module doc)
+    stiffness_factor: float = 1.0       # contact stiffness x this from the restore on, shear included (see the module doc)
+    guard_settle_max_steps: int = 20_000  # with a grid: steps allowed for the upper layer to settle once the guards are out
+    grid_mass_scale: Optional[float] = None  # with a grid: mass x this from its release on (None: the rule in the module doc)
+    shear_inertial_number: float = 1e-3  # the shear velocity's inertial number (shearbox.quasi_static_velocity)
     restore_steps: int = 300            # steps per doubling while the stiffness is brought back
     params: materials.LinearBondParameters = materials.SUBBALLAST
 
@@ -99,15 +104,23 @@ class SamplePreset:
         for k in ("fill_solid_fraction", "start_scale"):
             if not 0 < getattr(self, k) < 1:
                 raise ValueError(f"SamplePreset.{k} = {getattr(self, k)} is invalid: expected 0 < value < 1")
+        if not 0 < self.shear_inertial_number < 1:
+            raise ValueError(f"SamplePreset.shear_inertial_number = {self.shear_inertial_number} is invalid: expected "
+                             "0 < I < 1")
         if not self.compaction_stress_Pa > 0:
             raise ValueError(f"SamplePreset.compaction_stress_Pa = {self.compaction_stress_Pa} is invalid: expected a "
                              "compressive stress > 0 Pa")
-        if not 0 < self.prep_stiffness_factor <= 1:
-            raise ValueError(f"SamplePreset.prep_stiffness_factor = {self.prep_stiffness_factor} is invalid: "
-                             "expected 0 < factor <= 1")
+        if not 0 < self.prep_stiffness_factor <= self.stiffness_factor <= 1:
+            raise ValueError(f"SamplePreset.prep_stiffness_factor = {self.prep_stiffness_factor}, stiffness_factor = "
+                             f"{self.stiffness_factor} are invalid: expected 0 < prep_stiffness_factor <= "
+                             "stiffness_factor <= 1")
+        if self.grid_mass_scale is not None and not self.grid_mass_scale >= 1:
+            raise ValueError(f"SamplePreset.grid_mass_scale = {self.grid_mass_scale} is invalid: expected None "
+                             "(the time-step rule) or a factor >= 1")
         if self.quench_interval < 0:
             raise ValueError(f"SamplePreset.quench_interval = {self.quench_interval} is invalid: expected >= 0 (0: never)")
-        for k in ("growth_steps", "growth_interval", "compaction_max_steps", "relax_max_steps", "restore_steps"):
+        for k in ("growth_steps", "growth_interval", "compaction_max_steps", "relax_max_steps", "restore_steps",
+                  "guard_settle_max_steps"):
             if getattr(self, k) < 1:
                 raise ValueError(f"SamplePreset.{k} = {getattr(self, k)} is invalid: expected an integer >= 1")
 
@@ -119,7 +132,8 @@ PRESETS = {
     "quick": SamplePreset(
         "quick", gradation.truncated_curve().scaled(4.0, d_max_mm=50.0), 6,
         "coarsened: the truncated curve with every size x4 (10-50 mm, cut at 50 mm), "
-        "the first 6 spheres of each template", restore_steps=200),
+        "the first 6 spheres of each template", restore_steps=200, stiffness_factor=0.1,
+        shear_inertial_number=1e-2),
 }
 
 
@@ -271,14 +285,18 @@ def check_calm(ids, stage, max_speed_m_s=20.0):
 
 def unbalanced_force_ratio(clump_ids, gravity=(0, 0, -G)):
     """Mean |resultant force| on the clumps (their members' contact forces plus weight) over the
-    mean contact-force magnitude. (YADE's utils.unbalancedForce() counts a clump's weight
-    alone when it is called between steps, as the clump's own force slot is then empty.)"""
+    mean contact-force magnitude over the contacts that touch a grain (a geogrid's bonds, which
+    carry no force in a stress-free sheet, and wall-grid contacts are left out). (YADE's
+    utils.unbalancedForce() counts a clump's weight alone when it is called between steps, as
+    the clump's own force slot is then empty, and averages over every interaction.)"""
     from yade import O, Vector3
     gv = Vector3(*gravity)
     f = O.forces.f
     res = [(sum((f(m) for m in O.bodies[c].shape.members.keys()), Vector3(0, 0, 0)) + O.bodies[c].state.mass * gv).norm()
            for c in clump_ids]
-    contact = [(I.phys.normalForce + I.phys.shearForce).norm() for I in O.interactions if I.isReal]
+    b = O.bodies
+    contact = [(I.phys.normalForce + I.phys.shearForce).norm() for I in O.interactions
+               if I.isReal and (b[I.id1].isClumpMember or b[I.id2].isClumpMember)]
     mean_contact = sum(contact) / len(contact) if contact else 0.0
     return (sum(res) / len(res)) / mean_contact if mean_contact > 0 else math.inf
 
@@ -311,13 +329,13 @@ def scale_contact_stiffness(factor):
         ph.linearShearForce = ph.linearShearForce * factor
 
 
-def restore_stiffness(factor, steps_per_doubling, show=None):
-    """Bring contact stiffness scaled by `factor` (< 1) back to its true value, doubling it
-    every `steps_per_doubling` steps (all at once would turn the soft overlaps into a blast).
-    show(current factor) is called after each doubling."""
+def restore_stiffness(factor, steps_per_doubling, show=None, to=1.0):
+    """Bring contact stiffness scaled by `factor` (< to) up to `to` x its true value,
+    doubling it every `steps_per_doubling` steps (all at once would turn the soft overlaps
+    into a blast). show(current factor) is called after each doubling."""
     from yade import O
-    while factor < 1.0:
-        step = min(2.0, 1.0 / factor)
+    while factor < to * (1 - 1e-12):
+        step = min(2.0, to / factor)
         scale_contact_stiffness(step)
         factor *= step
         O.run(steps_per_doubling, True)
@@ -369,6 +387,35 @@ def _progress_printer(label, t0):
         print(f"  {label}: step {it}  plate stress {stress / 1e3:7.2f} kPa  unbalanced {ub:.3f}  "
               f"{time.time() - t0:6.0f} s", flush=True)
     return show
+
+
+def release_grid(inst, mass_scale=None):
+    """Let the grid of Installation `inst`, held still through the soft stages, move: its
+    spheres become dynamic (at rest, the secured ones held horizontally) with their mass and
+    inertia x `mass_scale` (None: the time-step rule of the module doc), their weight kept
+    true (grids.scale_grid_mass); the time step is capped at the sheet's critical one.
+    Returns the figures for the summary."""
+    from yade import O
+    from . import grids
+    O.run(1, True)      # the time stepper's dt for the grains alone (the grid is not dynamic yet)
+    ts = [e for e in O.engines if e.__class__.__name__ == "GlobalStiffnessTimeStepper"]
+    if ts:
+        ts[0].timeStepUpdateInterval, every = 1, ts[0].timeStepUpdateInterval
+        O.run(1, True)
+        ts[0].timeStepUpdateInterval = every
+    dt_grains = O.dt
+    for i in inst.grid.ids:
+        O.bodies[i].dynamic = True
+        O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
+    for i in inst.secured:
+        O.bodies[i].state.blockedDOFs = grids.SECURED_DOFS
+    grids.scale_grid_mass(inst.grid.ids, 1.0)
+    dt_grid = grids.bonded_timestep(inst.grid.ids, ts[0].timestepSafetyCoefficient if ts else 0.8)
+    scale = mass_scale if mass_scale is not None else max(1.0, (dt_grains / dt_grid) ** 2)
+    grids.scale_grid_mass(inst.grid.ids, scale)
+    grids.refresh_timestep(inst.grid.ids)
+    return dict(grid_mass_scale=scale, grains_timestep_s=dt_grains, grid_true_timestep_s=dt_grid,
+                timestep_after_release_s=O.dt)
 
 
 def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop_after=None, grid=None):
@@ -497,7 +544,7 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
         # the guard walls come out now, while the contacts are still soft: the upper layer
         # settles onto the (still held) grid in a few hundred steps rather than many thousands
         grid.remove_guards()
-        s["guards_removed_settled"] = until_plate_stops("guards removed", p.compaction_max_steps)
+        s["guards_removed_settled"] = until_plate_stops("guards removed", p.guard_settle_max_steps)
     gamma, n, h = unit_weight(box, cids)
     s.update(compaction_steps=O.iter - it0, compaction_seconds=time.time() - t1, compaction_settled=settled,
              compacted_unit_weight_kN_per_m3=gamma, compacted_porosity=n)
@@ -507,24 +554,19 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
     restore_stiffness(p.prep_stiffness_factor, p.restore_steps,
                       (lambda f: print(f"  stiffness x{f:.4g}: step {O.iter}  plate {box.plate_bottom_z() * 1e3:.2f} mm  "
                                        f"stress {servo.measuredStress / 1e3:.2f} kPa  dt {O.dt:.2e} s  "
-                                       f"{time.time() - t0:6.0f} s", flush=True)) if progress else None)
+                                       f"{time.time() - t0:6.0f} s", flush=True)) if progress else None,
+                      to=p.stiffness_factor)
+    s["stiffness_factor"] = p.stiffness_factor
     check_calm(cids, "stiffness restored")
     if grid is not None:
-        from . import grids
-        for i in grid.grid.ids:
-            O.bodies[i].dynamic = True
-            O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
-        for i in grid.secured:
-            O.bodies[i].state.blockedDOFs = "xyz"
-        grids.refresh_timestep(grid.grid.ids)
+        s.update(release_grid(grid, p.grid_mass_scale))
     s.update(restore_steps=O.iter - it0, restore_seconds=time.time() - t1)
     # friction restored under the compaction stress, until the plate stops
     set_grain_friction(mat, p.params.friction)
     until_plate_stops("friction on", (p.compaction_max_steps // 1000 + 1) * 1000)
-    # relaxation at constant unit weight: plate held where it is
+    # relaxation under the compaction stress (the servo keeps the plate on the sample, which
+    # goes on settling where a geogrid sags under it)
     t1, it0 = time.time(), O.iter
-    servo.dead = True
-    plate.state.vel = (0, 0, 0)
     last, calm = None, 0
     total_mass = sum(O.bodies[i].state.mass for i in cids)
     energy_scale = total_mass * G * p.curve.size_at(50) / 1000

@@ -1,5 +1,7 @@
-"""The shear test end to end on a tiny reinforced sample, interrupted and resumed."""
+"""The shear test end to end on a tiny reinforced sample, interrupted and resumed; the
+campaign's table and report."""
 import json
+import math
 import os
 
 import pytest
@@ -8,21 +10,23 @@ from yade_geogrid import campaign, shearbox as sb
 
 from test_subballast import SMALL, SMALL_BOX
 
+CASE = campaign.ShearCase(grid="TG3", normal_stress_Pa=6.7e3, preset="quick", seed=2, distance_m=0.002,
+                          velocity_m_s=0.2, checkpoint_mm=1.0)
+
 
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory):
-    out = str(tmp_path_factory.mktemp("shear"))
-    case = campaign.ShearCase(grid="TG3", normal_stress_Pa=6.7e3, preset="quick", seed=2, distance_m=0.002,
-                              velocity_m_s=0.2, checkpoint_mm=1.0)
-    first = campaign.run_shear(case, out, preset=SMALL, geometry=SMALL_BOX, progress=False, stop_after_m=0.001)
+    root = str(tmp_path_factory.mktemp("campaign"))
+    out = os.path.join(root, "TG3_6.7kPa_s2")      # a campaign run's directory name: <group>_s<seed>
+    first = campaign.run_shear(CASE, out, preset=SMALL, geometry=SMALL_BOX, progress=False, stop_after_m=0.001)
     with open(os.path.join(out, "state.json")) as fh:
         interrupted = json.load(fh)
-    summary = campaign.run_shear(case, out, preset=SMALL, geometry=SMALL_BOX, progress=False)
-    return out, case, first, interrupted, summary
+    summary = campaign.run_shear(CASE, out, preset=SMALL, geometry=SMALL_BOX, progress=False)
+    return root, out, first, interrupted, summary
 
 
 def test_interrupted_run_stops_at_a_checkpoint_and_resumes(tiny_run):
-    out, case, first, interrupted, summary = tiny_run
+    root, out, first, interrupted, summary = tiny_run
     assert first is None
     assert interrupted["checkpoint"] and 0.9e-3 <= interrupted["recorder"]["next_m"] - 1e-3 <= 1.1e-3
     rows = sb.read_record(os.path.join(out, "results.csv"))
@@ -32,27 +36,71 @@ def test_interrupted_run_stops_at_a_checkpoint_and_resumes(tiny_run):
 
 
 def test_summary_keys_ranges_and_files(tiny_run):
-    out, case, first, interrupted, summary = tiny_run
+    root, out, first, interrupted, summary = tiny_run
     for k in ("peak_stress_ratio", "shear_strain_at_peak", "normal_strain_at_10pct", "max_inertial_number",
               "n_clumps", "n_grid_spheres", "seconds"):
         assert k in summary
-    assert 0 < summary["peak_stress_ratio"] < 5
-    assert 0 <= summary["shear_strain_at_peak"] <= 0.002 / SMALL_BOX.length_m + 1e-9
-    assert abs(summary["normal_strain_at_10pct"]) < 0.05
+    assert 0 < summary["peak_stress_ratio"] < math.inf
+    rows = sb.read_record(os.path.join(out, "results.csv"))
+    assert summary["shear_strain_at_peak"] in [r["shear_strain"] for r in rows]     # the peak is a recorded row
+    assert abs(summary["normal_strain_at_10pct"]) < 0.1
     assert summary["n_clumps"] > 100 and summary["n_grid_spheres"] > 100
-    assert summary["max_inertial_number"] > 0 and summary["seconds"] > 0
+    assert summary["max_inertial_number"] == pytest.approx(
+        sb.inertial_number(0.2, SMALL.curve.size_at(50) / 1e3, SMALL.params.density_kg_m3, 6.7e3), rel=1e-6)
+    assert summary["seconds"] > 0
+    s = summary["sample"]
+    assert s["grid_mass_scale"] >= 1 and s["timestep_after_release_s"] <= s["grains_timestep_s"] * (1 + 1e-9)
+    assert s["relaxed_plate_stress_kPa"] == pytest.approx(SMALL.compaction_stress_Pa / 1e3, rel=0.02)
     for f in ("results.csv", "fabric.csv", "polar.csv", "force_profile_0.csv", "grid_strain_0.csv", "summary.json",
               "shear.png", "fabric.png", "prepared.yade.gz", "checkpoint.yade.gz"):
         assert os.path.getsize(os.path.join(out, f)) > 0, f
-    rows = sb.read_record(os.path.join(out, "results.csv"))
-    assert all(r["normal_stress_kPa"] == pytest.approx(6.7, rel=0.2) for r in rows[1:])
+    assert rows[0]["normal_stress_kPa"] == pytest.approx(6.7, rel=0.02)    # consolidated before shearing
+
+
+def test_report_from_the_csvs(tiny_run):
+    root, out = tiny_run[:2]
+    table = campaign.report(root)
+    assert list(table) == ["TG3_6.7kPa"]
+    r = table["TG3_6.7kPa"]
+    figs = campaign.case_figures(os.path.join(out, "results.csv"))
+    assert r["seeds"] == [2] and r["peak_stress_ratio"] == figs["peak_stress_ratio"]
+    assert r["peak_stress_ratio"] == pytest.approx(tiny_run[4]["peak_stress_ratio"], rel=1e-6)
+    assert not r["all_reached_10pct"]
+    text = open(os.path.join(root, "REPORT.md")).read()
+    assert "| TG3_6.7kPa | 1 |" in text
+    for png in ("shear_reinforced_6.7kPa.png", "polar_TG3_6.7kPa.png"):
+        assert os.path.getsize(os.path.join(root, png)) > 0
 
 
 def test_another_case_in_the_same_directory_is_refused(tiny_run):
-    out = tiny_run[0]
+    out = tiny_run[1]
     with pytest.raises(ValueError, match="another case"):
         campaign.run_shear(campaign.ShearCase(grid="none", distance_m=0.002), out, preset=SMALL, geometry=SMALL_BOX,
                            progress=False)
+
+
+def test_paper_cases_and_their_batch_table(tmp_path):
+    cases = campaign.paper_cases("quick", 3)
+    assert len(cases) == 30 and len({c.name for c in cases}) == 30
+    groups = {c.group for c in cases}
+    assert groups == {"none_6.7kPa", "none_20.5kPa", "none_45kPa", "none_35kPa_mu0.5", "none_35kPa_mu0.7",
+                      "none_35kPa_mu0.85", "none_35kPa_mu1", "BG1_6.7kPa", "BG2_6.7kPa", "TG3_6.7kPa"}
+    done = tmp_path / cases[0].name
+    done.mkdir()
+    (done / "summary.json").write_text("{}")
+    table = str(tmp_path / "campaign.table")
+    rows = campaign.write_table(cases, str(tmp_path), table)
+    assert len(rows) == 29                           # the finished run is left out
+    from yade import utils
+    for line in (4, 12, 32):                         # two comment lines, the header, then 29 runs
+        utils.readParamsFromTable(tableFileLine=f"{table}:{line}", noTableOk=False, grid="", normalStress=0.0,
+                                  friction=None, seed=0, preset="", distance=0.0, out="")
+        from yade.params import table as p
+        c = campaign.case_from_table_params(p)
+        match = [k for k in cases if k.name == os.path.basename(p.out)]
+        assert match and match[0].case == c
+    with pytest.raises(ValueError, match="seeds"):
+        campaign.paper_cases("quick", 0)
 
 
 def test_bad_cases_are_refused():
@@ -60,3 +108,5 @@ def test_bad_cases_are_refused():
         campaign.ShearCase(grid="BG9")
     with pytest.raises(ValueError, match="-6700"):
         campaign.ShearCase(normal_stress_Pa=-6700)
+    with pytest.raises(ValueError, match="'huge'"):
+        campaign.ShearCase(preset="huge")

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from yade import O, utils
 
-from yade_geogrid import bonds, grids, materials, shearbox, tensile
+from yade_geogrid import bonds, grids, materials, shearbox, subballast, tensile
 
 
 @pytest.fixture(scope="module")
@@ -145,6 +145,11 @@ def test_install_in_box_guards_then_frees_the_grid():
     O.engines = shearbox.engines(box, servo, damping=0.3)
     inst = grids.install_in_box(box, "BG1", params=materials.GEOGRID)
     assert inst.n_bonds > 0 and len(inst.guards) == 2 and inst.secured
+    # the moving half's walls slide past the grid's ends but still hold the grains
+    for w in box.moving:
+        assert not O.bodies[w].groupMask & grids.GRID_GROUP_MASK and O.bodies[w].groupMask & subballast.GRAIN_MASK
+    for w in box.fixed:
+        assert O.bodies[w].groupMask & grids.GRID_GROUP_MASK and O.bodies[w].groupMask & subballast.GRAIN_MASK
     zs = [O.bodies[i].state.pos[2] for i in inst.grid.ids]
     assert min(zs) == max(zs) == pytest.approx(geom.shear_plane_z_m)
     for i in inst.secured:
@@ -152,7 +157,8 @@ def test_install_in_box_guards_then_frees_the_grid():
         assert min(x, 0.1 - x, y, 0.1 - y) < 0.004 + O.bodies[i].shape.radius
     grain_mat = O.materials.append(materials.make_material(materials.SUBBALLAST))
     r = 0.005    # above the junction at the middle of the sheet
-    grain = O.bodies.append(utils.sphere((0.05, 0.05, inst.slab_m[1] + r + 1e-6), r, material=grain_mat))
+    grain = O.bodies.append(utils.sphere((0.05, 0.05, inst.slab_m[1] + r + 1e-6), r, material=grain_mat,
+                                         mask=subballast.GRAIN_MASK))
     O.bodies[grain].state.vel = (0, 0, -1.0)     # thrown at the grid (faster than gravity alone)
 
     def fly(steps):
@@ -175,7 +181,7 @@ def test_install_in_box_guards_then_frees_the_grid():
     bonds.labelled("collider")()        # a moved body's bounds are refreshed only when the collider runs
     lowest, partners = fly(4000)
     assert partners & set(inst.grid.ids), f"the grain never reached the grid (lowest {lowest:.5f} m)"
-    assert all(O.bodies[i].state.vel.norm() == 0 for i in inst.secured)
+    assert all(O.bodies[i].state.vel[k] == 0 for i in inst.secured for k in (0, 1))   # held horizontally
 
 
 def test_bad_grid_input_is_refused_before_any_step():
