@@ -588,11 +588,13 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
             raise RuntimeError(f"relaxation did not converge in {p.relax_max_steps} steps "
                                f"(unbalanced force ratio {ub:.3g}, mean stress {mean:.4g} Pa)")
     ek = kinetic_energy(cids) / energy_scale
-    stress = sb.boundary_stresses(box)["plate"]
+    bstress = sb.boundary_stresses(box)
+    stress = bstress["plate"]
     O.engines = [e for e in O.engines if e is not servo]
     gamma, n, h = unit_weight(box, cids)
     s.update(relax_steps=O.iter - it0, relax_seconds=time.time() - t1, relaxed_plate_stress_kPa=stress / 1e3,
-             relaxed_mean_stress_kPa=mean / 1e3, relaxed_kinetic_energy_M_g_d50=ek,
+             relaxed_mean_stress_kPa=mean / 1e3, relaxed_base_stress_kPa=bstress["base"] / 1e3,
+             relaxed_kinetic_energy_M_g_d50=ek,
              unbalanced_force=ub, unit_weight_kN_per_m3=gamma, porosity=n, sample_height_m=h,
              target_unit_weight_kN_per_m3=TARGET_UNIT_WEIGHT_KN_M3,
              target_solid_fraction=TARGET_UNIT_WEIGHT_KN_M3 * 1e3 / (p.params.density_kg_m3 * G),

@@ -51,6 +51,11 @@ def test_summary_keys_ranges_and_files(tiny_run):
     s = summary["sample"]
     assert s["grid_mass_scale"] >= 1 and s["timestep_after_release_s"] <= s["grains_timestep_s"] * (1 + 1e-9)
     assert s["relaxed_plate_stress_kPa"] == pytest.approx(SMALL.compaction_stress_Pa / 1e3, rel=0.02)
+    # the plate's load passes through the grid into the lower layer: with frictionless side
+    # walls the base carries the plate's stress plus the sample's weight (a grid carrying the
+    # upper layer as a drum left the base with the lower layer's weight alone, 2 % of it)
+    assert SMALL_BOX.wall_friction == 0
+    assert s["relaxed_base_stress_kPa"] >= s["relaxed_plate_stress_kPa"]
     for f in ("results.csv", "fabric.csv", "polar.csv", "force_profile_0.csv", "grid_strain_0.csv", "summary.json",
               "shear.png", "fabric.png", "prepared.yade.gz", "checkpoint.yade.gz"):
         assert os.path.getsize(os.path.join(out, f)) > 0, f

@@ -166,14 +166,3 @@ def test_grains_are_placed_clear_of_an_installed_grid():
         for m in O.bodies[cid].shape.members.keys():
             b = O.bodies[m]
             assert b.state.pos[2] + b.shape.radius <= z0 or b.state.pos[2] - b.shape.radius >= z1
-
-
-def test_a_full_sample_around_a_grid_is_refused_before_any_step():
-    from yade_geogrid import grids, materials
-    box = sb.build_box(SMALL_BOX)
-    O.engines = sb.engines(box, sb.normal_stress_servo(box, 1e3))
-    inst = grids.install_in_box(box, "BG1", params=materials.GEOGRID)
-    it = O.iter
-    with pytest.raises(NotImplementedError, match="around an installed grid"):
-        sbl.build_sample(box, SMALL, seed=3, progress=False, grid=inst)
-    assert O.iter == it
