@@ -52,8 +52,16 @@ if(YADE_BUILD_DIR)
   # Integration tests: pytest on YADE's Python, against the installed plugin.
   set(GEOGRID_TEST_ENV "PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/py:${YADE_LIB_DIR}/py" "OMP_NUM_THREADS=1" "GEOGRID_YADE=${YADE_EXECUTABLE}"
       "GEOGRID_YADE_SOURCE=${YADE_SOURCE_DIR}")
-  add_test(NAME python COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/py)
-  set_tests_properties(python PROPERTIES ENVIRONMENT "${GEOGRID_TEST_ENV}" TIMEOUT 1800)
+  # Two entries, so that `ctest -j2` runs them side by side (each test process on 1 thread):
+  # the sample-building files, and every other file.
+  set(_py_dir ${CMAKE_CURRENT_SOURCE_DIR}/tests/py)
+  set(_py_samples ${_py_dir}/test_campaign.py ${_py_dir}/test_subballast.py ${_py_dir}/test_subballast_shapes.py)
+  file(GLOB _py_all CONFIGURE_DEPENDS ${_py_dir}/test_*.py)
+  set(_py_rest ${_py_all})
+  list(REMOVE_ITEM _py_rest ${_py_samples})
+  add_test(NAME python_samples COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${_py_samples})
+  add_test(NAME python COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${_py_rest})
+  set_tests_properties(python python_samples PROPERTIES ENVIRONMENT "${GEOGRID_TEST_ENV}" TIMEOUT 1800)
   # YADE's own suite must still pass with the plugin loaded.
   add_test(NAME yade_selftest COMMAND ${YADE_EXECUTABLE} --test)
   set_tests_properties(yade_selftest PROPERTIES TIMEOUT 1800)

@@ -48,25 +48,28 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.05, timed_steps=300, shear_v
     t0 = time.time()
     sample = subballast.build_sample(box, dataclasses.replace(p, start_scale=0.5, growth_steps=1500), seed=seed,
                                      stop_after="grow")
-    # Table 3's stiffness back (the growth ran soft, see subballast), by the preset's
-    # doublings (quicker ones blew the sub-volume apart): the time step and the cost are then
-    # those of the true contacts
-    subballast.restore_stiffness(p.prep_stiffness_factor, p.restore_steps)
-    subballast.check_calm(sample.clump_ids, "estimate: stiffness restored")
+    # Timed at the growth's soft stiffness: the work per step is that of the contact network,
+    # whatever the stiffness (bringing Table 3's back blew a sub-volume a few grains wide
+    # apart); the time step of the shear stiffness follows from dt ~ 1 / sqrt(k), every
+    # linear stiffness (grains and walls) being scaled alike (the time stepper's dt is
+    # refreshed first).
     O.timingEnabled = False
+    O.run(60, True)
+    dt_soft = O.dt
+    dt_shear = dt_soft * (p.prep_stiffness_factor / p.stiffness_factor) ** 0.5
     t1 = time.time()
     O.run(timed_steps, True)
     per_step = (time.time() - t1) / timed_steps
     rss = _rss_bytes() - rss0
     n_sub = sample.n_spheres
-    v = shear_velocity_m_s or sb.quasi_static_velocity(p.params.density_kg_m3, 6.7e3)
-    steps_30mm = 0.03 / (v * O.dt)
+    v = shear_velocity_m_s or sb.quasi_static_velocity(p.params.density_kg_m3, 6.7e3, p.shear_inertial_number)
+    steps_30mm = 0.03 / (v * dt_shear)
     cost_full = per_step * n_spheres / n_sub
     n_contacts = sum(1 for I in O.interactions if I.isReal)
     n_grains = sample.summary["n_clumps"]
     if n_contacts < n_grains:   # a packing has about 2 or more contacts per grain (each counted once)
-        raise RuntimeError(f"estimate: only {n_contacts} contacts among {n_grains} grains after the stiffness "
-                           "restore: the sub-volume is not a packing, its timing would mean nothing")
+        raise RuntimeError(f"estimate: only {n_contacts} contacts among {n_grains} grains after the growth: the "
+                           "sub-volume is not a packing, its timing would mean nothing")
     report = dict(
         preset=p.name, seed=seed, n_clumps=n_clumps, n_spheres=n_spheres,
         sub_volume=dict(edge_m=sub_box_m, n_clumps=sample.summary["n_clumps"], n_spheres=n_sub,
@@ -75,12 +78,13 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.05, timed_steps=300, shear_v
         memory_bytes_per_sphere=rss / n_sub,
         estimated_memory_GB=rss / n_sub * n_spheres / 1e9,
         estimated_seconds_per_step=cost_full,
-        timestep_s=O.dt,
+        timestep_s=dt_shear, timestep_measured_soft_s=dt_soft, stiffness_factor_of_the_timing=p.prep_stiffness_factor,
         quasi_static_shear_velocity_m_s=v,
         steps_for_30mm=steps_30mm,
         estimated_hours_for_30mm=steps_30mm * cost_full / 3600,
-        note="linear extrapolation in the number of spheres from the measured sub-volume; the shear velocity keeps "
-             "the inertial number at 1e-3 (shearbox.inertial_number, shear band 10 d50)",
+        note="linear extrapolation in the number of spheres from the measured sub-volume (timed at the growth's "
+             "soft stiffness, dt of the shear stiffness from dt ~ 1/sqrt(k)); the shear velocity keeps the inertial "
+             "number at the preset's value (shearbox.inertial_number, shear band 10 d50)",
     )
     if out_dir:
         os.makedirs(out_dir, exist_ok=True)

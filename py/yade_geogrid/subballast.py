@@ -21,15 +21,40 @@ Procedure (the paper's §3.4 steps 2 and 4; the method of compaction is this pac
 4. compaction: still soft and frictionless (frictionless grains reach their densest
    random state), at the compaction stress, until the plate moves less than
    `settle_drift` x H in 1000 steps or for at most `compaction_max_steps` (the summary
-   says which ended it); then Table 3's stiffness is brought back, doubling every
+   says which ended it); with a grid (see "Around a grid" below) its guards are then
+   removed and the sample compacted again as long; then Table 3's stiffness (x
+   `stiffness_factor`, see "Shear stiffness") is brought back, doubling every
    `restore_steps` steps under the compaction stress;
 5. friction restored (Table 3: mu = 0.85) on every contact, still under the compaction
    stress, until the plate stops (same drift criterion);
-6. relaxation of the locked-in stresses at constant unit weight: the plate is held where it
-   is and the sample cycled until the clumps' unbalanced-force ratio (unbalanced_force_ratio)
-   is below `relax_unbalanced` (0.02) and the mean stress on the box's boundaries
-   (shearbox.boundary_stresses) changed by less than `relax_tolerance` (2 %) at
-   `relax_checks` (2) successive checks 500 steps apart.
+6. relaxation of the locked-in stresses: the sample is cycled under the compaction stress
+   (the servo keeps the plate on it; a plate held in place lost the sample wherever it went
+   on settling, as it does onto a geogrid) until the clumps' unbalanced-force ratio
+   (unbalanced_force_ratio, grain contacts only) is below `relax_unbalanced` (0.02) and the
+   mean stress on the box's boundaries (shearbox.boundary_stresses) changed by less than
+   `relax_tolerance` (2 %) at `relax_checks` (2) successive checks 500 steps apart.
+
+Around a grid (grid=, a grids.Installation). The grains are placed clear of the guarded slab;
+the grid's spheres are held still (not dynamic) through growth and compaction, so that
+growParticles leaves them alone and the soft stages keep their long time step; the guards
+come out after the compaction and the sample is compacted again for up to 20,000 steps with
+the lower layer, which the guards kept from the plate; the grid is released once the
+stiffness is restored (release_grid): the sheet's spheres at the walls held horizontally,
+free vertically (grids.install_in_box), and the mass of every grid sphere scaled by
+`grid_mass_scale` with its weight kept true (grids.scale_grid_mass). By default (None) the
+scale is (dt_grains / dt_grid)^2, at least 1: the factor that brings the bonded sheet's
+critical time step up to the grains' one, so that the light sheet (972 kg/m^3, spheres of
+1.5-3 mm, bonds of k_n A ~ 1e5-1e6 N/m) does not set a time step several times shorter than
+the grains need. Its effect on the shear result is measured in the README.
+
+Shear stiffness. `stiffness_factor` (paper 1, quick 0.1) scales every linear contact
+stiffness (grains, walls, grid-grain; never the bonds) from the restore on, the shear
+included: a quasi-static lever (dt ~ 1/sqrt(kn)), chosen so that the stiffness number
+kappa = kn / (sigma_n d50) stays above 1e4 (quick: 2.41e7 N/m in series, d50 30 mm, 45 kPa:
+kappa = 1.8e4; 6.7 kPa: 1.2e5), where shear strength no longer depends on kn. The quick
+preset's grains are in the same rigid-grain regime as the paper's, and its shear velocity
+(inertial number `shear_inertial_number` = 1e-2, paper 1e-3) is the other lever; both
+are the same for every case of a campaign.
 
 Soft preparation. Quasi-static compaction needs a small inertial number, hence a number of
 steps proportional to 1 / dt, and the stable dt goes as 1 / sqrt(kn). With kn scaled by
@@ -37,8 +62,8 @@ steps proportional to 1 / dt, and the stable dt goes as 1 / sqrt(kn). With kn sc
 about 800 for the quick preset's d50 of 30 mm (3,300 for the paper's 7.4 mm): overlaps stay
 near 1e-3 d, the rigid-grain regime in which the packing does not depend on kn, and dt is
 31.6 times longer. The grains' mass is never scaled (their weight and the unit weight are
-the true ones); Table 3's kn and ks are restored before friction is switched on, and the
-relaxation and everything after run with them.
+the true ones); Table 3's kn and ks (x stiffness_factor) are restored before friction is switched on, and
+the relaxation and everything after run with them.
 
 Unit weight. The brief's gamma_d = 18.5 kN/m^3 with Table 3's solid density 2350 kg/m^3
 means a solid fraction of 18.5e3 / (2350 x 9.81) = 0.80, which no packing of these grains

@@ -48,3 +48,23 @@ def test_non_positive_strain_rate_is_refused(tmp_path, capsys):
     with pytest.raises(SystemExit):
         cli.main(["tensile", "--grid", "BG1", "--strain-rate", "0", "--out", str(tmp_path)])
     assert "expected a number > 0" in capsys.readouterr().err
+
+
+def test_campaign_table_only_writes_every_run(tmp_path, capsys):
+    assert cli.main(["campaign", "--preset", "quick", "--seeds", "2", "--table-only", "--out", str(tmp_path)]) == 0
+    lines = [ln for ln in (tmp_path / "campaign.table").read_text().splitlines() if ln and not ln.startswith("#")]
+    assert lines[0].split() == ["description", "grid", "normalStress", "friction", "seed", "preset", "distance", "out"]
+    assert len(lines) == 1 + 20 and "20 runs (10 cases x 2 seeds)" in capsys.readouterr().out
+
+
+def test_report_of_a_directory_without_runs_is_an_error(tmp_path, capsys):
+    assert cli.main(["report", str(tmp_path)]) == 2
+    assert "no runs" in capsys.readouterr().err
+    assert cli.main(["report", str(tmp_path / "missing")]) == 2
+    assert "missing" in capsys.readouterr().err
+
+
+def test_shear_refuses_a_tensile_normal_stress(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        cli.main(["shear", "--normal-stress", "-6700", "--out", str(tmp_path)])
+    assert "-6700" in capsys.readouterr().err
