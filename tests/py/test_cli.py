@@ -68,3 +68,20 @@ def test_shear_refuses_a_tensile_normal_stress(tmp_path, capsys):
     with pytest.raises(SystemExit):
         cli.main(["shear", "--normal-stress", "-6700", "--out", str(tmp_path)])
     assert "-6700" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(not os.path.exists(os.path.join(HERE, "..", "..", "build", "yade.env")),
+                    reason="needs the set-up of scripts/bootstrap")
+def test_yade_batch_runs_table_lines_with_the_plugin(tmp_path):
+    (tmp_path / "t.table").write_text("description grid\nrun1 'BG1'\nrun2 'TG3'\n")
+    (tmp_path / "job.py").write_text(
+        "import os\nfrom yade import utils\nutils.readParamsFromTable(grid='', noTableOk=False)\n"
+        "from yade.params import table\nfrom yade.wrapper import ParallelBondMat\nfrom yade_geogrid import grids\n"
+        "print('GRID', table.grid, grids.grid(table.grid).name, ParallelBondMat().pbMomentFactor)\nos._exit(0)\n")
+    batch = os.path.join(HERE, "..", "..", "scripts", "yade-batch")
+    r = subprocess.run([batch, "-j", "2", "--job-threads", "1", "--plot-update", "0", "--log", str(tmp_path / "@.log"),
+                        str(tmp_path / "t.table"), str(tmp_path / "job.py")], capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "GRID BG1 BG1 1.0" in (tmp_path / "run1.log").read_text()
+    assert "GRID TG3 TG3 1.0" in (tmp_path / "run2.log").read_text()
