@@ -167,7 +167,15 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
         if state["grid_ids"]:   # the preparation's grid mass scale and weight, and the bonded sheet's time step
             grids.scale_grid_mass(state["grid_ids"], state["sample"]["grid_mass_scale"])
             grids.refresh_timestep(state["grid_ids"])
-        sb.consolidate(box, servo, unbalanced_force=lambda: subballast.unbalanced_force_ratio(state["clump_ids"]))
+        t_c, last = time.time(), [0.0]
+
+        def show(it, stress, ub):
+            if progress and time.time() - last[0] > 10:
+                last[0] = time.time()
+                print(f"  consolidation to {case.normal_stress_Pa / 1e3:g} kPa: step {it}  plate {stress / 1e3:.2f} kPa  "
+                      f"unbalanced {ub:.3f}  {time.time() - t_c:5.0f} s", flush=True)
+        sb.consolidate(box, servo, unbalanced_force=lambda: subballast.unbalanced_force_ratio(state["clump_ids"]),
+                       progress=show)
         if os.path.exists(csv_path):
             os.remove(csv_path)     # rows of an attempt that never reached its first checkpoint
         rec = sb.ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=case.normal_stress_Pa)
