@@ -26,6 +26,7 @@ void NormalStressServo::postLoad(NormalStressServo&)
 	geogrid::servo::checkSettings(s, "NormalStressServo");
 	if (stiffnessInterval < 1) geogrid::rejectValue("NormalStressServo", "stiffnessInterval", stiffnessInterval, "an integer >= 1");
 	if (!(integralSteps >= 0)) geogrid::rejectValue("NormalStressServo", "integralSteps", integralSteps, "a value >= 0 (0: no integral part)");
+	if (!(integralWindow > 0)) geogrid::rejectValue("NormalStressServo", "integralWindow", integralWindow, "a fraction of the target > 0");
 	if (!(stiffnessMemory >= 1)) geogrid::rejectValue("NormalStressServo", "stiffnessMemory", stiffnessMemory, "a value >= 1");
 	if (!(axis.norm() > 0)) geogrid::rejectValue("NormalStressServo", "axis.norm()", axis.norm(), "a non-zero direction");
 	axis.normalize();
@@ -81,7 +82,7 @@ void NormalStressServo::action()
 		contactStiffness = geogrid::servo::smoothedStiffness(contactStiffness, now, stiffnessMemory);
 		stiffnessIter    = scene->iter;
 	}
-	velocity = geogrid::servo::plateSpeedPI(measuredStress, targetStress, gain, area, contactStiffness, scene->dt, maxVelocity, integralSteps, touching, errorSum);
+	velocity = geogrid::servo::plateSpeedPI(measuredStress, targetStress, gain, area, contactStiffness, scene->dt, maxVelocity, integralSteps, touching, errorSum, integralWindow);
 	for (int id : ids)
 		Body::byId(id, scene)->state->vel = velocity * axis;
 	displacement = (Body::byId(ids[0], scene)->state->pos - startPosition).dot(axis);

@@ -174,6 +174,9 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
                 last[0] = time.time()
                 print(f"  consolidation to {case.normal_stress_Pa / 1e3:g} kPa: step {it}  plate {stress / 1e3:.2f} kPa  "
                       f"unbalanced {ub:.3f}  {time.time() - t_c:5.0f} s", flush=True)
+        # re-loading a packed sample that may still creep (grains settling through a grid's
+        # apertures): the integral part removes the proportional servo's steady lag
+        sb.servo_for_packed_sample(servo)
         sb.consolidate(box, servo, unbalanced_force=lambda: subballast.unbalanced_force_ratio(state["clump_ids"]),
                        progress=show)
         if os.path.exists(csv_path):

@@ -161,7 +161,10 @@ def set_shear_velocity(box: ShearBox, velocity_m_s: float):
 def horizontal_forces(box: ShearBox):
     """x-forces [N] that the sample exerts on the moving half, the fixed half and the plate,
     from the last step's contact forces (O.forces)."""
-    f = O.forces.f
+    # sync: called from inside a step (a PyRunner) the per-thread force buffers are not
+    # summed yet, and with several OpenMP threads unsynced reads give zeros
+    def f(i):
+        return O.forces.f(i, True)
     moving = sum(f(i)[0] for i in box.moving)
     fixed = sum(f(i)[0] for i in box.fixed)
     return moving, fixed, f(box.plate)[0]
@@ -450,6 +453,11 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     # itself (a dilatancy angle below 45 degrees): a slower cap turns shearing into
     # constant-volume loading, and the normal stress climbs without bound
     servo_for_packed_sample(servo, integral_steps, max_velocity_m_s=max(servo.maxVelocity, velocity_m_s))
+    # the integral part fed by errors up to twice the target: sheared fast against stiff
+    # plate contacts the proportional lag alone exceeded the default 10 % window, so the
+    # integral part never started and the normal stress stayed above the target (a plate
+    # landing on a sample, by contrast, overshoots with so wide a window)
+    servo.integralWindow = 2.0
     if recorder is None:
         rec = ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=servo.targetStress,
                             every_m=record_every_m)
@@ -461,12 +469,16 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     bonds.insert_before_integrator(pyrunner(rec, check_every, label="shearRecorder"))
     t0, it0 = time.time(), O.iter
     last_print, dh0 = t0, rec.displacement_m()
+    block = 100       # steps per O.run, adapted to about 5 s of wall time (progress lines)
     try:
         while rec.displacement_m() < distance_m - 1e-12:
             remaining = distance_m - rec.displacement_m()
-            steps = max(1, min(2000, int(math.ceil(remaining / (velocity_m_s * O.dt)))))
+            steps = max(1, min(block, int(math.ceil(remaining / (velocity_m_s * O.dt)))))
+            tb = time.time()
             O.run(steps, True)
             now = time.time()
+            if steps == block:
+                block = max(20, min(5000, int(block * 5.0 / max(now - tb, 1e-3))))
             if progress and (now - last_print > 10 or rec.displacement_m() >= distance_m - 1e-12):
                 dh = rec.displacement_m()
                 rate = (dh - dh0) / (now - t0) if now > t0 else 0.0

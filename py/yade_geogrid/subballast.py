@@ -499,7 +499,7 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
     def grow():
         if scale[0] >= 1.0:
             return
-        if servo.dead and O.forces.f(box.plate)[2] / plate_area >= servo.targetStress:   # grains push it up
+        if servo.dead and O.forces.f(box.plate, True)[2] / plate_area >= servo.targetStress:   # grains push it up
             servo.dead = False
         if not servo.dead and servo.measuredStress > 5 * servo.targetStress:  # let the plate make room first
             held[0] += 1
@@ -535,7 +535,7 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
         O.run(100, True)   # short blocks: stop as soon as the grains are full size
         block += 1
         if progress and block % 10 == 0:
-            stress = O.forces.f(box.plate)[2] / plate_area if servo.dead else servo.measuredStress
+            stress = O.forces.f(box.plate, True)[2] / plate_area if servo.dead else servo.measuredStress
             print(f"  growth: step {O.iter}  scale {scale[0]:.3f}  plate {box.plate_bottom_z() * 1e3:.1f} mm "
                   f"({'held' if servo.dead else 'servo'})  stress {stress / 1e3:.2f} kPa  dt {O.dt:.2e} s  "
                   f"{time.time() - t0:6.0f} s", flush=True)

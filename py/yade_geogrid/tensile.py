@@ -163,8 +163,8 @@ def tensile_test(name, params=None, setup=TensileSetup(), stop_strain=None, csv_
             if eps + 1e-12 < next_record:
                 continue
             next_record += setup.record_every_strain
-            f_fixed = sum(O.forces.f(i)[0] for i in fixed)
-            f_moving = -sum(O.forces.f(i)[0] for i in moving)
+            f_fixed = sum(O.forces.f(i, True)[0] for i in fixed)
+            f_moving = -sum(O.forces.f(i, True)[0] for i in moving)
             t = 0.5 * (f_fixed + f_moving) / W / 1e3
             broken = law.brokenInTension + law.brokenInShear
             strain.append(eps)

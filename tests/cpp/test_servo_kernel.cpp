@@ -118,3 +118,24 @@ TEST(Servo, NoIntegralWindUpWithoutContact)
 	plateSpeedPI(1.9e4, 2e4, 0.5, 0.09, 1e8, 1e-6, 1e-12, 50, true, sum); // capped: not
 	EXPECT_EQ(sum, 1e3);
 }
+
+TEST(Servo, WiderIntegralWindowRemovesALagLargerThanTheDefaultWindow)
+{
+	// A drift so fast that the proportional lag (rate / G = 40 % of the target) lies outside
+	// the default 10 % window: the integral part never starts, the lag stays; with a window
+	// of 2 x the target it starts at once and removes the lag.
+	const double A = 0.09, k = 1e8, dt = 1e-6, target = 2e4, alpha = 0.5;
+	const double G = gain(alpha, A, k, dt), rate = 0.4 * target * G;
+	auto run = [&](double window) {
+		double u = 0, base = 0, sum = 0, err = 0;
+		for (int i = 0; i < 20000; ++i) {
+			const double sigma = std::max(0.0, k * (u - base) / A);
+			u += plateSpeedPI(sigma, target, alpha, A, k, dt, 1e9, 50, true, sum, window) * dt;
+			base += rate * dt;
+			err = target - k * (u - base) / A;
+		}
+		return err;
+	};
+	EXPECT_NEAR(run(0.1), rate / G, 1e-6 * rate / G);
+	EXPECT_LT(std::abs(run(2.0)), 1e-9 * target);
+}

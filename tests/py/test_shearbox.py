@@ -8,6 +8,8 @@ velocity kinematically.
 """
 import csv
 import math
+import os
+import subprocess
 
 import pytest
 from yade import O
@@ -203,3 +205,25 @@ def test_bad_plate_rejected_before_any_step():
 def test_load_scene_names_a_missing_file(tmp_path):
     with pytest.raises(FileNotFoundError, match="nothing-here.yade.gz not found"):
         sb.load_scene(str(tmp_path / "nothing-here.yade.gz"))
+
+
+@pytest.mark.skipif(not os.path.exists(os.path.join(os.path.dirname(__file__), "..", "..", "build", "yade.env")),
+                    reason="needs the set-up of scripts/bootstrap")
+def test_shear_record_sees_the_forces_with_two_threads(consolidated, tmp_path):
+    # The recorder runs inside a step (a PyRunner): with several OpenMP threads the force
+    # container must be synchronised before it is read, or every force reads zero.
+    script = tmp_path / "shear2.py"
+    script.write_text(
+        "import os, sys\nfrom yade import O\nfrom yade_geogrid import shearbox as sb\n"
+        f"box = sb.load_scene({consolidated[0]!r})\n"
+        "servo = [e for e in O.engines if e.__class__.__name__ == 'NormalStressServo'][0]\n"
+        "servo.maxVelocity = 0.05\nassert O.numThreads == 2, O.numThreads\n"
+        f"run = sb.shear(box, servo, 0.001, 0.5e-3, {str(tmp_path / 'shear.csv')!r}, d50_m=5e-3, "
+        f"density_kg_m3={PARAMS.density_kg_m3}, record_every_m=0.25e-3, progress=False)\n"
+        "sys.stdout.flush()\nos._exit(0)\n")
+    yade = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "yade")
+    r = subprocess.run([yade, "-j2", "-n", "-x", str(script)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    rows = sb.read_record(str(tmp_path / "shear.csv"))
+    assert len(rows) == 3 and rows[-1]["stress_ratio"] > 0.1
+    assert all(r["shear_force_N"] != 0 and r["moving_half_force_N"] != 0 for r in rows[1:])

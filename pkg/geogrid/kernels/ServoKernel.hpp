@@ -34,9 +34,12 @@ namespace servo {
 	// form above). Under a steady deformation rate of the sample the proportional servo lags
 	// by e = v / G, which with stiff contacts and a soft sample is a sizeable fraction of the
 	// target; the integral part removes that lag. S is only accumulated while the plate
-	// touches the sample (`touching`), the error is within 10 % of the target and the speed
-	// is not capped: large transients (approach, first contact, a change of target) are the
-	// proportional servo's alone, so that S cannot wind up. Returns the speed; updates S.
+	// touches the sample (`touching`), the error is within `window` x the target (default
+	// 10 %) and the speed is not capped: large transients (approach, first contact, a change
+	// of target) are the proportional servo's alone, so that S cannot wind up. A sample that
+	// dilates so fast that the proportional lag itself exceeds the window (shearing at a
+	// large inertial number against stiff plate contacts) needs a wider window. Returns the
+	// speed; updates S.
 	inline double plateSpeedPI(
 	        double  measuredStress,
 	        double  targetStress,
@@ -47,13 +50,14 @@ namespace servo {
 	        double  maxVelocity,
 	        double  integralSteps,
 	        bool    touching,
-	        double& errorSum)
+	        double& errorSum,
+	        double  window = 0.1)
 	{
 		if (!(sumKn > 0) || !(integralSteps > 0)) return plateSpeed(measuredStress, targetStress, alpha, area, sumKn, dt, maxVelocity);
 		const double e = targetStress - measuredStress;
 		const double G = gain(alpha, area, sumKn, dt);
 		const double trial = G * (e + (errorSum + e) / integralSteps);
-		if (touching && std::abs(e) < 0.1 * std::abs(targetStress) && std::abs(trial) < maxVelocity) {
+		if (touching && std::abs(e) < window * std::abs(targetStress) && std::abs(trial) < maxVelocity) {
 			errorSum += e;
 			return trial;
 		}
