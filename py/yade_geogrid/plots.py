@@ -18,6 +18,17 @@ def _save(fig, out_png, title="", dpi=120, ax=None):
     return out_png
 
 
+def _label_shear_axes(a, b, legend_size=None):
+    """Labels, grid and legend of the tau/sigma_n (a) and eps_n (b) panels against eps_s."""
+    a.set_xlabel("shear strain $\\varepsilon_s$ (%)")
+    a.set_ylabel("shear stress ratio $\\tau/\\sigma_n$")
+    b.set_xlabel("shear strain $\\varepsilon_s$ (%)")
+    b.set_ylabel("normal strain $\\varepsilon_n$ (%), compression positive")
+    for ax in (a, b):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=legend_size)
+
+
 def shear_curves(records, out_png, title=""):
     """Shear stress ratio and normal strain against shear strain, side by side (the paper's
     Figs. 7-8 layout). `records`: list of (csv_path, label)."""
@@ -27,13 +38,7 @@ def shear_curves(records, out_png, title=""):
         es = [r["shear_strain"] * 100 for r in rows]
         a.plot(es, [r["stress_ratio"] for r in rows], marker="o", ms=3, label=label)
         b.plot(es, [r["normal_strain"] * 100 for r in rows], marker="o", ms=3, label=label)
-    a.set_xlabel("shear strain $\\varepsilon_s$ (%)")
-    a.set_ylabel("shear stress ratio $\\tau/\\sigma_n$")
-    b.set_xlabel("shear strain $\\varepsilon_s$ (%)")
-    b.set_ylabel("normal strain $\\varepsilon_n$ (%), compression positive")
-    for ax in (a, b):
-        ax.grid(alpha=0.3)
-        ax.legend()
+    _label_shear_axes(a, b)
     return _save(fig, out_png, title, dpi=120)
 
 
@@ -53,13 +58,7 @@ def shear_bands(groups, out_png, title=""):
             ax.plot(es * 100, ys.mean(axis=0), color=f"C{k}", label=f"{label} (n={len(recs)})")
             if len(recs) > 1:
                 ax.fill_between(es * 100, ys.min(axis=0), ys.max(axis=0), color=f"C{k}", alpha=0.25, lw=0)
-    a.set_xlabel("shear strain $\\varepsilon_s$ (%)")
-    a.set_ylabel("shear stress ratio $\\tau/\\sigma_n$")
-    b.set_xlabel("shear strain $\\varepsilon_s$ (%)")
-    b.set_ylabel("normal strain $\\varepsilon_n$ (%), compression positive")
-    for ax in (a, b):
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+    _label_shear_axes(a, b, legend_size=8)
     return _save(fig, out_png, title, dpi=120)
 
 

@@ -9,6 +9,8 @@ from yade_geogrid import cli
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 GEOGRID = os.path.join(HERE, "..", "..", "scripts", "geogrid")
+needs_setup = pytest.mark.skipif(not os.path.exists(os.path.join(HERE, "..", "..", "build", "yade.env")),
+                                 reason="needs the set-up of scripts/bootstrap")
 
 
 def test_unknown_preset_lists_the_valid_ones(tmp_path, capsys):
@@ -25,8 +27,7 @@ def test_negative_seed_is_refused(tmp_path, capsys):
     assert "-3" in capsys.readouterr().err
 
 
-@pytest.mark.skipif(not os.path.exists(os.path.join(HERE, "..", "..", "build", "yade.env")),
-                    reason="needs the set-up of scripts/bootstrap")
+@needs_setup
 def test_launcher_passes_the_exit_status(tmp_path):
     ok = subprocess.run([GEOGRID, "-h"], capture_output=True, text=True, timeout=120)
     assert ok.returncode == 0 and "sample" in ok.stdout
@@ -70,8 +71,7 @@ def test_shear_refuses_a_tensile_normal_stress(tmp_path, capsys):
     assert "-6700" in capsys.readouterr().err
 
 
-@pytest.mark.skipif(not os.path.exists(os.path.join(HERE, "..", "..", "build", "yade.env")),
-                    reason="needs the set-up of scripts/bootstrap")
+@needs_setup
 def test_yade_batch_runs_table_lines_with_the_plugin(tmp_path):
     (tmp_path / "t.table").write_text("description grid\nrun1 'BG1'\nrun2 'TG3'\n")
     (tmp_path / "job.py").write_text(
