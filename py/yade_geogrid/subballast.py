@@ -22,7 +22,7 @@ Procedure (the paper's §3.4 steps 2 and 4; the method of compaction is this pac
    random state), at the compaction stress, until the plate moves less than
    `settle_drift` x H in 1000 steps or for at most `compaction_max_steps` (the summary
    says which ended it); with a grid (see "Around a grid" below) its guards are then
-   removed and the sample compacted again as long; then Table 3's stiffness (x
+   removed and the sample compacted again; then Table 3's stiffness (x
    `stiffness_factor`, see "Shear stiffness") is brought back, doubling every
    `restore_steps` steps under the compaction stress;
 5. friction restored (Table 3: mu = 0.85) on every contact, still under the compaction
@@ -37,7 +37,7 @@ Procedure (the paper's §3.4 steps 2 and 4; the method of compaction is this pac
 Around a grid (grid=, a grids.Installation). The grains are placed clear of the guarded slab;
 the grid's spheres are held still (not dynamic) through growth and compaction, so that
 growParticles leaves them alone and the soft stages keep their long time step; the guards
-come out after the compaction and the sample is compacted again for up to 20,000 steps with
+come out after the compaction and the sample is compacted again (`guard_settle_max_steps`) with
 the lower layer, which the guards kept from the plate; the grid is released once the
 stiffness is restored (release_grid): the sheet's spheres at the walls held horizontally,
 free vertically (grids.install_in_box), and the mass of every grid sphere scaled by
@@ -45,7 +45,7 @@ free vertically (grids.install_in_box), and the mass of every grid sphere scaled
 scale is (dt_grains / dt_grid)^2, at least 1: the factor that brings the bonded sheet's
 critical time step up to the grains' one, so that the light sheet (972 kg/m^3, spheres of
 1.5-3 mm, bonds of k_n A ~ 1e5-1e6 N/m) does not set a time step several times shorter than
-the grains need. Its effect on the shear result is measured in the README.
+the grains need. Its effect on the shear result is not measured yet.
 
 Shear stiffness. `stiffness_factor` (paper 1, quick 0.1) scales every linear contact
 stiffness (grains, walls, grid-grain; never the bonds) from the restore on, the shear
