@@ -453,13 +453,6 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     # itself (a dilatancy angle below 45 degrees): a slower cap turns shearing into
     # constant-volume loading, and the normal stress climbs without bound
     servo_for_packed_sample(servo, integral_steps, max_velocity_m_s=max(servo.maxVelocity, velocity_m_s))
-    # the integral part fed by every error while the plate touches and is not at its speed
-    # cap (the cap alone stops wind-up): sheared fast against stiff plate contacts the
-    # proportional lag v_dilation / G alone is several times the target, outside the
-    # default 10 % window, so the integral part never started and the normal stress stayed
-    # far above the target (a plate landing on a sample, by contrast, overshoots with so
-    # wide a window: the window is for shearing only)
-    servo.integralWindow = 1e6
     if recorder is None:
         rec = ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=servo.targetStress,
                             every_m=record_every_m)
