@@ -201,7 +201,7 @@ def parser():
     h.add_argument("--friction", type=float, default=None, help="grain friction mu (default Table 3's 0.85)")
     h.add_argument("--distance", type=_positive_float, default=30.0, help="shear displacement [mm] (default 30)")
     h.add_argument("--velocity", type=_positive_float, default=None,
-                   help="shear velocity [m/s] (default: the preset's inertial number, quick 1e-2, paper 1e-3)")
+                   help="shear velocity [m/s] (default: the preset's inertial number, 1e-3)")
     h.add_argument("--out", required=True, help="output directory (created if needed; a run there is resumed)")
     h.set_defaults(fn=cmd_shear)
     c = sub.add_parser("campaign", help="the paper's cases x seeds through yade-batch (resumable), then the report")

@@ -52,9 +52,9 @@ stiffness (grains, walls, grid-grain; never the bonds) from the restore on, the 
 included: a quasi-static lever (dt ~ 1/sqrt(kn)), chosen so that the stiffness number
 kappa = kn / (sigma_n d50) stays above 1e4 (quick: 2.41e7 N/m in series, d50 30 mm, 45 kPa:
 kappa = 1.8e4; 6.7 kPa: 1.2e5), where shear strength no longer depends on kn. The quick
-preset's grains are in the same rigid-grain regime as the paper's, and its shear velocity
-(inertial number `shear_inertial_number` = 1e-2, paper 1e-3) is the other lever; both
-are the same for every case of a campaign.
+preset's grains are in the same rigid-grain regime as the paper's. The shear velocity
+follows from the inertial number `shear_inertial_number` (1e-3 for both presets: at 1e-2,
+0.17 m/s, the servo could not hold the normal stress, see the README).
 
 Soft preparation. Quasi-static compaction needs a small inertial number, hence a number of
 steps proportional to 1 / dt, and the stable dt goes as 1 / sqrt(kn). With kn scaled by
@@ -157,8 +157,7 @@ PRESETS = {
     "quick": SamplePreset(
         "quick", gradation.truncated_curve().scaled(4.0, d_max_mm=50.0), 6,
         "coarsened: the truncated curve with every size x4 (10-50 mm, cut at 50 mm), "
-        "the first 6 spheres of each template", restore_steps=200, stiffness_factor=0.1,
-        shear_inertial_number=1e-2),
+        "the first 6 spheres of each template", restore_steps=200, stiffness_factor=0.1),
 }
 
 
