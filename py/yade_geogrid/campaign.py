@@ -179,8 +179,11 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
         sb.servo_for_packed_sample(servo)
         sb.consolidate(box, servo, unbalanced_force=lambda: subballast.unbalanced_force_ratio(state["clump_ids"]),
                        progress=show)
-        if os.path.exists(csv_path):
-            os.remove(csv_path)     # rows of an attempt that never reached its first checkpoint
+        # outputs of an attempt that never reached its first checkpoint start afresh
+        for name in ("results.csv", "fabric.csv", "polar.csv"):
+            if os.path.exists(os.path.join(out_dir, name)):
+                os.remove(os.path.join(out_dir, name))
+        state["snapshots"] = []
         rec = sb.ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=case.normal_stress_Pa)
     v = case.velocity_m_s or sb.quasi_static_velocity(state["density_kg_m3"], case.normal_stress_Pa,
                                                       p.shear_inertial_number)
