@@ -12,7 +12,8 @@ the run got, so that the same call resumes an interrupted run instead of startin
    (shearbox.ShearRecorder, appended and flushed row by row), the fabric tensor every row
    (DIR/fabric.csv), and at eps_s = 0, 5 and 10 % a polar histogram (DIR/polar.csv), the
    contact-force profile (DIR/force_profile_<pct>.csv) and, with a grid, its bond strains
-   (DIR/grid_strain_<pct>.csv). After each segment the scene is saved to
+   (DIR/grid_strain_<pct>.csv), and 3D files for ParaView of grains, grid (bonds coloured
+   by axial strain) and walls (DIR/paraview_<pct>_{grains,grid,walls}.vtk, see paraview.py). After each segment the scene is saved to
    DIR/checkpoint.yade.gz with the recorder's state in DIR/state.json.
 4. DIR/summary.json (peak_stress_ratio, shear_strain_at_peak, normal_strain_at_10pct - at the
    end of a shorter test -, max_inertial_number, n_clumps, n_grid_spheres, seconds summed
@@ -116,8 +117,9 @@ def _prepare(case, out_dir, preset, geometry, progress):
 
 
 def _snapshot(box, out_dir, pct, grid_ref):
-    from . import micromechanics as mm
+    from . import micromechanics as mm, paraview
     g = box.geometry
+    paraview.write_snapshot(os.path.join(out_dir, f"paraview_{pct}"), grid_ref)
     mm.polar_recorder(os.path.join(out_dir, "polar.csv"), label=f"polar{pct}",
                       strain=(box.moving[0], g.length_m))()
     mm.contact_force_profile(0.0, g.height_m, g.height_m / 20).to_csv(os.path.join(out_dir, f"force_profile_{pct}.csv"))

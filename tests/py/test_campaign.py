@@ -62,6 +62,25 @@ def test_summary_keys_ranges_and_files(tiny_run):
     assert rows[0]["normal_stress_kPa"] == pytest.approx(6.7, rel=0.02)    # consolidated before shearing
 
 
+def test_paraview_files_of_the_first_snapshot(tiny_run):
+    out, summary = tiny_run[1], tiny_run[4]
+    import numpy as np
+    import vtk_legacy
+    from yade_geogrid import micromechanics as mm
+    grains = vtk_legacy.read(os.path.join(out, "paraview_0_grains.vtk"))
+    assert len(grains["POINTS"]) == summary["n_spheres"] - summary["n_grid_spheres"]
+    grid = vtk_legacy.read(os.path.join(out, "paraview_0_grid.vtk"))
+    assert len(grid["POINTS"]) == summary["n_grid_spheres"]
+    strains = mm.BondStrains.read_csv(os.path.join(out, "grid_strain_0.csv"))
+    assert len(grid["LINES"]) == len(strains.strain) > 0
+    assert np.allclose(grid["cell"]["axial_strain"], strains.strain, rtol=1e-6, atol=1e-12)
+    walls = vtk_legacy.read(os.path.join(out, "paraview_0_walls.vtk"))
+    # the box's 9 walls and the plate; the guard walls were removed before the shear
+    assert len(walls["CELLS"]) == 10
+    lo, hi = walls["POINTS"].min(axis=0), walls["POINTS"].max(axis=0)
+    assert np.all(lo < 0) and hi[0] > SMALL_BOX.length_m and hi[1] > SMALL_BOX.width_m and hi[2] > SMALL_BOX.height_m
+
+
 def test_report_from_the_csvs(tiny_run):
     root, out = tiny_run[:2]
     table = campaign.report(root)
