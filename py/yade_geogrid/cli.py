@@ -229,3 +229,6 @@ def main(argv):
     except (ValueError, FileNotFoundError, KeyError) as e:
         print(f"scripts/geogrid {a.command}: error: {e}", file=sys.stderr)
         return 2
+    except RuntimeError as e:    # a run that failed (did not settle, blew up): no traceback, status 1
+        print(f"scripts/geogrid {a.command}: failed: {e}", file=sys.stderr)
+        return 1

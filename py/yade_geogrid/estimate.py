@@ -1,11 +1,19 @@
 """What a full-size sample costs, from a measured sub-volume.
 
-The full box of a preset is only counted (its grains are drawn, which is fast). A cube of
-the same grains, `sub_box_m` on a side, is then generated (placement and growth as in
-subballast.build_sample), and measured: resident memory per sphere after the contacts
-exist, wall time per step per sphere, and YADE's stable time step. Memory and cost per step
-are extrapolated linearly in the number of spheres (cost per sphere-step is constant when
+The full box of a preset is only counted (its grains are drawn, which is fast). A cube
+`sub_box_m` on a side is then generated (placement and growth as in
+subballast.build_sample) and measured: resident memory per sphere after the contacts exist,
+wall time per step per sphere, and YADE's stable time step. Memory and cost per step are
+extrapolated linearly in the number of spheres (cost per sphere-step is constant when
 contacts per sphere are: the same grains at the same density).
+
+The cube's grains follow the preset's curve cut at `sub_d_max_mm` (default: a fifth of the
+cube's edge). A cube only two or three of the largest grains wide does not pack: its growth
+jams and throws the grains apart (the paper's curve in a 50 mm cube: 99 kPa on the plate at
+0.94 x size, then 409 contacts among 1,464 grains). The cut costs the estimate little,
+because every clump has 25-50 spheres whatever its size, so the spheres - and the cost - are
+those of the many small grains: the report gives the share of the full sample's spheres in
+grains above the cut (`full_sphere_share_above_cut`).
 """
 import json
 import os
@@ -24,14 +32,7 @@ def _rss_bytes():
     raise RuntimeError("VmRSS not found in /proc/self/status")
 
 
-def count(p, geometry, seed):
-    shapes = subballast.grain_shapes(p.spheres_per_clump)
-    g = geometry
-    grains = subballast.draw_sample(p, g.length_m * g.width_m * g.height_m, shapes, np.random.default_rng(seed))
-    return len(grains), sum(len(shapes[gr.shape].radii) for gr in grains)
-
-
-def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.05, timed_steps=300, shear_velocity_m_s=None):
+def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.05, timed_steps=300, shear_velocity_m_s=None, sub_d_max_mm=None):
     """Counts of the full sample and its measured-and-extrapolated memory and cost. The
     sub-volume is grown from half size (random sequential addition of the bounding spheres
     jams near 0.6 x size in a box a few grains wide) over 1500 steps: only its contact
@@ -40,14 +41,25 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.05, timed_steps=300, shear_v
     from yade import O
     from . import shearbox as sb
     full = sb.BoxGeometry()
-    n_clumps, n_spheres = count(p, full, seed)
+    cut = 1e3 * sub_box_m / 5 if sub_d_max_mm is None else sub_d_max_mm
+    if not p.curve.d_min_mm < cut:
+        raise ValueError(f"sub_d_max_mm = {cut} is invalid: expected a size above the curve's d_min "
+                         f"{p.curve.d_min_mm} mm")
+    shapes = subballast.grain_shapes(p.spheres_per_clump)
+    grains = subballast.draw_sample(p, full.length_m * full.width_m * full.height_m, shapes,
+                                    np.random.default_rng(seed))
+    n_clumps = len(grains)
+    counts = np.array([len(shapes[g.shape].radii) for g in grains])
+    n_spheres = int(counts.sum())
+    above = np.array([1e3 * g.size_m > cut for g in grains])
+    sub_curve = p.curve.scaled(1.0, d_max_mm=min(cut, p.curve.d_max_mm))
     O.reset()
     sub = sb.BoxGeometry(length_m=sub_box_m, width_m=sub_box_m, height_m=sub_box_m, headroom_m=0.02)
     rss0 = _rss_bytes()
     box = sb.build_box(sub)
     t0 = time.time()
-    sample = subballast.build_sample(box, dataclasses.replace(p, start_scale=0.5, growth_steps=1500), seed=seed,
-                                     stop_after="grow")
+    sample = subballast.build_sample(box, dataclasses.replace(p, curve=sub_curve, start_scale=0.5, growth_steps=2000),
+                                     seed=seed, stop_after="grow")
     # Timed at the growth's soft stiffness: the work per step is that of the contact network,
     # whatever the stiffness (bringing Table 3's back blew a sub-volume a few grains wide
     # apart); the time step of the shear stiffness follows from dt ~ 1 / sqrt(k), every
@@ -72,7 +84,9 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.05, timed_steps=300, shear_v
                            "sub-volume is not a packing, its timing would mean nothing")
     report = dict(
         preset=p.name, seed=seed, n_clumps=n_clumps, n_spheres=n_spheres,
-        sub_volume=dict(edge_m=sub_box_m, n_clumps=sample.summary["n_clumps"], n_spheres=n_sub,
+        full_clump_share_above_cut=float(above.mean()),
+        full_sphere_share_above_cut=float(counts[above].sum() / n_spheres),
+        sub_volume=dict(edge_m=sub_box_m, d_max_mm=sub_curve.d_max_mm, n_clumps=sample.summary["n_clumps"], n_spheres=n_sub,
                         n_contacts=n_contacts, seconds_per_step=per_step,
                         rss_bytes=rss, build_seconds=t1 - t0, threads=O.numThreads),
         memory_bytes_per_sphere=rss / n_sub,
@@ -82,7 +96,8 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.05, timed_steps=300, shear_v
         quasi_static_shear_velocity_m_s=v,
         steps_for_30mm=steps_30mm,
         estimated_hours_for_30mm=steps_30mm * cost_full / 3600,
-        note="linear extrapolation in the number of spheres from the measured sub-volume (timed at the growth's "
+        note="linear extrapolation in the number of spheres from the measured sub-volume (its curve cut at "
+             "sub_volume.d_max_mm; timed at the growth's "
              "soft stiffness, dt of the shear stiffness from dt ~ 1/sqrt(k)); the shear velocity keeps the inertial "
              "number at the preset's value (shearbox.inertial_number, shear band 10 d50)",
     )

@@ -71,6 +71,17 @@ def test_shear_refuses_a_tensile_normal_stress(tmp_path, capsys):
     assert "-6700" in capsys.readouterr().err
 
 
+def test_a_failed_run_is_reported_without_a_traceback(tmp_path, capsys, monkeypatch):
+    from yade_geogrid import campaign
+
+    def fail(*args, **kwargs):
+        raise RuntimeError("sample did not consolidate within 10 steps")
+    monkeypatch.setattr(campaign, "run_shear", fail)
+    assert cli.main(["shear", "--grid", "none", "--out", str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert "failed: sample did not consolidate" in err and "Traceback" not in err
+
+
 @needs_setup
 def test_yade_batch_runs_table_lines_with_the_plugin(tmp_path):
     (tmp_path / "t.table").write_text("description grid\nrun1 'BG1'\nrun2 'TG3'\n")
