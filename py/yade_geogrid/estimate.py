@@ -1,19 +1,26 @@
 """What a full-size sample costs, from a measured sub-volume.
 
-The full box of a preset is only counted (its grains are drawn, which is fast). A cube
-`sub_box_m` on a side is then generated (placement and growth as in
-subballast.build_sample) and measured: resident memory per sphere after the contacts exist,
-wall time per step per sphere, and YADE's stable time step. Memory and cost per step are
-extrapolated linearly in the number of spheres (cost per sphere-step is constant when
-contacts per sphere are: the same grains at the same density).
+The full box of a preset is only counted (its grains are drawn, which is fast). A cube of
+`sub_box_m` is then generated (placement and growth as in subballast.build_sample) and
+measured: resident memory per sphere after the contacts exist, wall time per step per
+sphere, and YADE's stable time step. Memory and cost per step are extrapolated linearly in
+the number of spheres (cost per sphere-step is constant when contacts per sphere are: the
+same grains at the same density).
 
-The cube's grains follow the preset's curve cut at `sub_d_max_mm` (default: a fifth of the
-cube's edge). A cube only two or three of the largest grains wide does not pack: its growth
-jams and throws the grains apart (the paper's curve in a 50 mm cube: 99 kPa on the plate at
-0.94 x size, then 409 contacts among 1,464 grains). The cut costs the estimate little,
-because every clump has 25-50 spheres whatever its size, so the spheres - and the cost - are
-those of the many small grains: the report gives the share of the full sample's spheres in
-grains above the cut (`full_sphere_share_above_cut`).
+Two things make the sub-volume a stable packing, both stated in the report:
+- its grains follow the preset's curve cut at a fifth of the cube's edge: a cube two or
+  three of the largest grains wide does not pack (the paper's curve in a 50 mm cube: 99 kPa
+  on the plate at 0.94 x size, then 409 contacts among 1,464 grains). The cut costs the
+  estimate little, because every clump has 25-50 spheres whatever its size: the spheres -
+  and the cost - are those of the many small grains (the report gives the share of the full
+  sample's spheres in grains above the cut, `full_sphere_share_above_cut`);
+- it is built `similar_scale` times larger in every length (grains and cube alike), a
+  geometrically similar packing: the same number of spheres and contacts per sphere, so the
+  same work per step, while its time step is similar_scale^1.5 times longer (dt ~ sqrt(m/k)
+  with m ~ d^3 at Table 3's fixed contact stiffness), which lets the growth - tuned in steps -
+  pack it instead of jamming it (at the paper's own size the same growth held the plate at
+  about 100 kPa and stalled at 0.92 x size). The paper's time step is the measured one
+  divided by similar_scale^1.5.
 """
 import json
 import os
@@ -32,19 +39,23 @@ def _rss_bytes():
     raise RuntimeError("VmRSS not found in /proc/self/status")
 
 
-def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.05, timed_steps=300, shear_velocity_m_s=None, sub_d_max_mm=None):
-    """Counts of the full sample and its measured-and-extrapolated memory and cost. The
-    sub-volume is grown from half size (random sequential addition of the bounding spheres
-    jams near 0.6 x size in a box a few grains wide) over 1500 steps: only its contact
-    network matters here, not how quasi-static its growth was."""
+def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.04, timed_steps=300, shear_velocity_m_s=None,
+               similar_scale=4.0):
+    """Counts of the full sample of preset `p` and its measured-and-extrapolated memory and
+    cost (see the module doc). sub_box_m: edge of the sub-volume at the preset's size [m];
+    similar_scale: the factor by which it is built larger (1: at the preset's own size)."""
     import dataclasses
     from yade import O
     from . import shearbox as sb
-    full = sb.BoxGeometry()
-    cut = 1e3 * sub_box_m / 5 if sub_d_max_mm is None else sub_d_max_mm
+    if not sub_box_m > 0:
+        raise ValueError(f"sub_box_m = {sub_box_m} is invalid: expected an edge > 0 m")
+    if not similar_scale >= 1:
+        raise ValueError(f"similar_scale = {similar_scale} is invalid: expected a factor >= 1")
+    cut = 1e3 * sub_box_m / 5
     if not p.curve.d_min_mm < cut:
-        raise ValueError(f"sub_d_max_mm = {cut} is invalid: expected a size above the curve's d_min "
-                         f"{p.curve.d_min_mm} mm")
+        raise ValueError(f"sub_box_m = {sub_box_m} is invalid: a fifth of it ({cut} mm) must exceed the curve's "
+                         f"d_min {p.curve.d_min_mm} mm")
+    full = sb.BoxGeometry()
     shapes = subballast.grain_shapes(p.spheres_per_clump)
     grains = subballast.draw_sample(p, full.length_m * full.width_m * full.height_m, shapes,
                                     np.random.default_rng(seed))
@@ -52,43 +63,43 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.05, timed_steps=300, shear_v
     counts = np.array([len(shapes[g.shape].radii) for g in grains])
     n_spheres = int(counts.sum())
     above = np.array([1e3 * g.size_m > cut for g in grains])
-    sub_curve = p.curve.scaled(1.0, d_max_mm=min(cut, p.curve.d_max_mm))
+    sub_curve = p.curve.scaled(similar_scale, d_max_mm=similar_scale * min(cut, p.curve.d_max_mm))
+    edge = sub_box_m * similar_scale
     O.reset()
-    sub = sb.BoxGeometry(length_m=sub_box_m, width_m=sub_box_m, height_m=sub_box_m, headroom_m=0.02)
+    sub = sb.BoxGeometry(length_m=edge, width_m=edge, height_m=edge, headroom_m=0.4 * edge)
     rss0 = _rss_bytes()
     box = sb.build_box(sub)
     t0 = time.time()
-    sample = subballast.build_sample(box, dataclasses.replace(p, curve=sub_curve, start_scale=0.5, growth_steps=2000),
-                                     seed=seed, stop_after="grow")
+    sample = subballast.build_sample(box, dataclasses.replace(p, curve=sub_curve, start_scale=0.5), seed=seed,
+                                     stop_after="grow")
     # Timed at the growth's soft stiffness: the work per step is that of the contact network,
-    # whatever the stiffness (bringing Table 3's back blew a sub-volume a few grains wide
-    # apart); the time step of the shear stiffness follows from dt ~ 1 / sqrt(k), every
-    # linear stiffness (grains and walls) being scaled alike (the time stepper's dt is
-    # refreshed first).
+    # whatever the stiffness; the time step of the shear stiffness follows from
+    # dt ~ 1 / sqrt(k), every linear stiffness (grains and walls) being scaled alike.
     O.timingEnabled = False
     O.run(60, True)
     dt_soft = O.dt
-    dt_shear = dt_soft * (p.prep_stiffness_factor / p.stiffness_factor) ** 0.5
+    dt_shear = dt_soft * (p.prep_stiffness_factor / p.stiffness_factor) ** 0.5 / similar_scale ** 1.5
     t1 = time.time()
     O.run(timed_steps, True)
     per_step = (time.time() - t1) / timed_steps
     rss = _rss_bytes() - rss0
     n_sub = sample.n_spheres
-    v = shear_velocity_m_s or sb.quasi_static_velocity(p.params.density_kg_m3, 6.7e3, p.shear_inertial_number)
-    steps_30mm = 0.03 / (v * dt_shear)
-    cost_full = per_step * n_spheres / n_sub
     n_contacts = sum(1 for I in O.interactions if I.isReal)
     n_grains = sample.summary["n_clumps"]
     if n_contacts < n_grains:   # a packing has about 2 or more contacts per grain (each counted once)
         raise RuntimeError(f"estimate: only {n_contacts} contacts among {n_grains} grains after the growth: the "
                            "sub-volume is not a packing, its timing would mean nothing")
+    v = shear_velocity_m_s or sb.quasi_static_velocity(p.params.density_kg_m3, 6.7e3, p.shear_inertial_number)
+    steps_30mm = 0.03 / (v * dt_shear)
+    cost_full = per_step * n_spheres / n_sub
     report = dict(
         preset=p.name, seed=seed, n_clumps=n_clumps, n_spheres=n_spheres,
         full_clump_share_above_cut=float(above.mean()),
         full_sphere_share_above_cut=float(counts[above].sum() / n_spheres),
-        sub_volume=dict(edge_m=sub_box_m, d_max_mm=sub_curve.d_max_mm, n_clumps=sample.summary["n_clumps"], n_spheres=n_sub,
-                        n_contacts=n_contacts, seconds_per_step=per_step,
-                        rss_bytes=rss, build_seconds=t1 - t0, threads=O.numThreads),
+        sub_volume=dict(edge_m=sub_box_m, d_max_mm=min(cut, p.curve.d_max_mm), similar_scale=similar_scale,
+                        n_clumps=n_grains, n_spheres=n_sub, n_contacts=n_contacts, seconds_per_step=per_step,
+                        rss_bytes=rss, build_seconds=t1 - t0, threads=O.numThreads,
+                        growth_steps=sample.summary.get("growth_steps")),
         memory_bytes_per_sphere=rss / n_sub,
         estimated_memory_GB=rss / n_sub * n_spheres / 1e9,
         estimated_seconds_per_step=cost_full,
@@ -97,13 +108,12 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.05, timed_steps=300, shear_v
         steps_for_30mm=steps_30mm,
         estimated_hours_for_30mm=steps_30mm * cost_full / 3600,
         note="linear extrapolation in the number of spheres from the measured sub-volume (its curve cut at "
-             "sub_volume.d_max_mm; timed at the growth's "
-             "soft stiffness, dt of the shear stiffness from dt ~ 1/sqrt(k)); the shear velocity keeps the inertial "
-             "number at the preset's value (shearbox.inertial_number, shear band 10 d50)",
+             "sub_volume.d_max_mm, built similar_scale x larger; timed at the growth's soft stiffness, the time "
+             "step of the shear stiffness at the preset's size from dt ~ sqrt(m/k)); the shear velocity keeps the "
+             "inertial number at the preset's value (shearbox.inertial_number, shear band 10 d50)",
     )
     if out_dir:
         os.makedirs(out_dir, exist_ok=True)
         with open(os.path.join(out_dir, "estimate.json"), "w") as fh:
             json.dump(report, fh, indent=1)
     return report
-

@@ -138,7 +138,15 @@ def normal_stress_servo(box: ShearBox, stress_Pa: float, gain: float = 0.5, max_
                              maxVelocity=max_velocity_m_s, label=label)
 
 
-def servo_for_packed_sample(servo, integral_steps=400, max_velocity_m_s=None):
+#: integral window of the servo while shearing (NormalStressServo.integralWindow): a dense
+#: sample dilating at a large fraction of the shear velocity needs the plate to rise at that
+#: speed v, for which the proportional servo lags by v / G = v Σkn dt / (α A) - several
+#: times the target stress with stiff plate contacts -, a lag that the default window of
+#: 10 % never lets the integral part remove.
+SHEAR_INTEGRAL_WINDOW = 10.0
+
+
+def servo_for_packed_sample(servo, integral_steps=400, max_velocity_m_s=None, integral_window=None):
     """Servo settings for a packed sample (shearing, re-loading), as opposed to compacting a
     loose cloud: Σkn refreshed every step and released slowly (stiffnessMemory 20), so that
     a plate whose contacts open and close keeps a gain fit for the whole contact set (no
@@ -147,6 +155,8 @@ def servo_for_packed_sample(servo, integral_steps=400, max_velocity_m_s=None):
     servo.stiffnessInterval = 1
     servo.stiffnessMemory = 20
     servo.integralSteps = integral_steps
+    if integral_window is not None:
+        servo.integralWindow = integral_window
     if max_velocity_m_s is not None:
         servo.maxVelocity = max_velocity_m_s
     return servo
@@ -434,7 +444,9 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     While shearing, the servo runs with servo_for_packed_sample() settings, among them an
     integral part over `integral_steps` steps (see NormalStressServo.integralSteps): the
     sample contracts and dilates at a rate set by the shear velocity, and the proportional
-    servo alone would lag by that rate over its gain.
+    servo alone would lag by that rate over its gain; the integral window is widened to
+    SHEAR_INTEGRAL_WINDOW x the target so that the integral part removes lags larger than the
+    target itself.
 
     recorder: a ShearRecorder to go on with (a test sheared in segments, or resumed from a
     checkpoint); distance_m is then counted from its start and no first row is forced.
@@ -452,7 +464,8 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     # the plate must be free to rise as fast as the sample dilates, up to the shear velocity
     # itself (a dilatancy angle below 45 degrees): a slower cap turns shearing into
     # constant-volume loading, and the normal stress climbs without bound
-    servo_for_packed_sample(servo, integral_steps, max_velocity_m_s=max(servo.maxVelocity, velocity_m_s))
+    servo_for_packed_sample(servo, integral_steps, max_velocity_m_s=max(servo.maxVelocity, velocity_m_s),
+                            integral_window=SHEAR_INTEGRAL_WINDOW)
     if recorder is None:
         rec = ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=servo.targetStress,
                             every_m=record_every_m)

@@ -139,3 +139,32 @@ TEST(Servo, WiderIntegralWindowRemovesALagLargerThanTheDefaultWindow)
 	EXPECT_NEAR(run(0.1), rate / G, 1e-6 * rate / G);
 	EXPECT_LT(std::abs(run(2.0)), 1e-9 * target);
 }
+
+TEST(Servo, IntegralIsDischargedWhenThePlateLosesTheSample)
+{
+	// The sample dilates (its surface advances on the plate) at a rate whose proportional lag
+	// is 3 x the target (inside a wide window), then stops at once (the jam eases). The
+	// integral part has learnt the plate's retreat; it overshoots, the plate leaves the
+	// sample, and without contact the integral is discharged, so the plate comes back under
+	// the proportional part and settles on the target. (Kept, the learnt retreat would carry
+	// the plate away for good: once the plate is free the error is bounded by the target and
+	// cannot unwind it.)
+	const double A = 0.09, k = 1e8, dt = 1e-6, target = 2e4, alpha = 0.5, N = 50;
+	const double G = gain(alpha, A, k, dt), rate = 3 * target * G;
+	double u = 0, surface = 0, sum = 0, sigma = 0, learnt = 0;
+	bool   lost = false;
+	for (int i = 0; i < 40000; ++i) {
+		sigma = k * std::max(0.0, u - surface) / A;
+		const bool touching = sigma > 0;
+		lost = lost || (i > 20000 && !touching);
+		u += plateSpeedPI(sigma, target, alpha, A, k, dt, 1e9, N, touching, sum, 10.0) * dt;
+		if (i < 20000) surface -= rate * dt;
+		if (i == 19999) {
+			EXPECT_LT(std::abs(target - sigma), 1e-6 * target); // the lag was removed
+			learnt = G * sum / N;
+		}
+	}
+	EXPECT_NEAR(learnt, -rate, 1e-6 * rate);
+	EXPECT_TRUE(lost);
+	EXPECT_NEAR(sigma, target, 1e-6 * target);
+}

@@ -36,10 +36,13 @@ namespace servo {
 	// target; the integral part removes that lag. S is only accumulated while the plate
 	// touches the sample (`touching`), the error is within `window` x the target (default
 	// 10 %) and the speed is not capped: large transients (approach, first contact, a change
-	// of target) are the proportional servo's alone, so that S cannot wind up. A sample that
-	// dilates so fast that the proportional lag itself exceeds the window (shearing at a
-	// large inertial number against stiff plate contacts) needs a wider window. Returns the
-	// speed; updates S.
+	// of target) are the proportional servo's alone (which also keeps the integral speed
+	// G S / N within maxVelocity). S is discharged (set to 0) as soon as the plate has no
+	// contact: the lag it held belonged to a sample the plate has left, and
+	// kept, it would carry the plate away from the sample for good (the error, bounded by the
+	// target once the plate is free, cannot unwind it). A sample that dilates so fast that the
+	// proportional lag itself exceeds the window (shearing against stiff plate contacts)
+	// needs a wider window. Returns the speed; updates S.
 	inline double plateSpeedPI(
 	        double  measuredStress,
 	        double  targetStress,
@@ -54,6 +57,7 @@ namespace servo {
 	        double  window = 0.1)
 	{
 		if (!(sumKn > 0) || !(integralSteps > 0)) return plateSpeed(measuredStress, targetStress, alpha, area, sumKn, dt, maxVelocity);
+		if (!touching) errorSum = 0;
 		const double e = targetStress - measuredStress;
 		const double G = gain(alpha, area, sumKn, dt);
 		const double trial = G * (e + (errorSum + e) / integralSteps);
