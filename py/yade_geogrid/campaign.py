@@ -133,7 +133,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
     stop_after_m: stop once the shear displacement reaches it (as if interrupted).
     Returns the summary dict (None when stopped early)."""
     from yade import O
-    from . import micromechanics as mm, plots, shearbox as sb
+    from . import bonds, micromechanics as mm, plots, shearbox as sb
     os.makedirs(out_dir, exist_ok=True)
     p = preset or subballast.preset(case.preset)
     if case.friction is not None:
@@ -165,7 +165,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
     else:
         box = sb.load_scene(os.path.join(out_dir, "prepared.yade.gz"))
         servo = sb.normal_stress_servo(box, case.normal_stress_Pa)
-        O.engines = sb.engines(box, servo)
+        O.engines = sb.engines(box, servo, damping=p.damping)
         if state["grid_ids"]:   # the preparation's grid mass scale and weight, and the bonded sheet's time step
             grids.scale_grid_mass(state["grid_ids"], state["sample"]["grid_mass_scale"])
             grids.refresh_timestep(state["grid_ids"])
@@ -186,6 +186,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
             if os.path.exists(os.path.join(out_dir, name)):
                 os.remove(os.path.join(out_dir, name))
         state["snapshots"] = []
+        bonds.labelled("newton").damping = p.shear_damping     # saved with the checkpoints from here on
         rec = sb.ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=case.normal_stress_Pa)
     v = case.velocity_m_s or sb.quasi_static_velocity(state["density_kg_m3"], case.normal_stress_Pa,
                                                       p.shear_inertial_number)
@@ -196,7 +197,6 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
             mm.grid_reference(state["grid_ids"]).save(ref_path)
         grid_ref = mm.GridReference.load(ref_path)
     if not any(getattr(e, "label", "") == "fabric" for e in O.engines):
-        from . import bonds
         steps_per_mm = max(1, int(1e-3 / (v * O.dt)))
         bonds.insert_before_integrator(mm.fabric_recorder(os.path.join(out_dir, "fabric.csv"), steps_per_mm,
                                                           strain=(box.moving[0], box.geometry.length_m)))
@@ -232,7 +232,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
     en = [r["normal_strain"] for r in rows]
     summary = dict(case=asdict(case), peak_stress_ratio=rows[k]["stress_ratio"], shear_strain_at_peak=rows[k]["shear_strain"],
                    normal_strain_at_10pct=float(np.interp(0.10, es, en)) if es[-1] >= 0.10 else en[-1],
-                   max_inertial_number=state["inertial_number"], shear_velocity_m_s=v,
+                   max_inertial_number=state["inertial_number"], shear_velocity_m_s=v, shear_damping=p.shear_damping,
                    n_clumps=state["n_clumps"], n_grid_spheres=state["n_grid_spheres"],
                    n_spheres=state["n_spheres_grains"] + state["n_grid_spheres"],
                    seconds=state["seconds"] + time.time() - t0, sample=state["sample"])

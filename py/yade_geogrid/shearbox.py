@@ -107,16 +107,22 @@ def build_box(geometry: BoxGeometry = BoxGeometry(), moving: str = "lower", plat
         e = tuple((b - a) / 2 for a, b in zip(lo, hi))
         return O.bodies.append(utils.box(center=c, extents=e, fixed=True, material=mat))
 
-    def side_walls(z0, z1):
-        return [box((-t, -t, z0), (0, W + t, z1), wall),
+    def side_walls(z0, z1, trailing_lip):
+        # The moving half's trailing end wall (at x = 0) is `travel` longer towards -x: as the
+        # half moves by up to `travel`, its top (or bottom) face keeps covering the strip
+        # 0 <= x <= displacement of the other half's footprint, which would otherwise open
+        # onto the space behind the moving wall once the displacement exceeds the wall's
+        # thickness (grains of the fixed upper half poured into it beyond 10 mm of shear).
+        back = t + (travel if trailing_lip else 0.0)
+        return [box((-back, -t, z0), (0, W + t, z1), wall),
                 box((L, -t, z0), (L + t, W + t, z1), wall),
                 box((-t - travel, -t, z0), (L + t + travel, 0, z1), wall),
                 box((-t - travel, W, z0), (L + t + travel, W + t, z1), wall)]
 
     half = H / 2
     lower = [box((-t - travel, -t - travel, -t), (L + t + travel, W + t + travel, 0), rough)]
-    lower += side_walls(0, half - g.gap_m / 2)
-    upper = side_walls(half + g.gap_m / 2, H + g.headroom_m)
+    lower += side_walls(0, half - g.gap_m / 2, moving == "lower")
+    upper = side_walls(half + g.gap_m / 2, H + g.headroom_m, moving == "upper")
     clearance = 1e-3
     z = H + g.headroom_m if plate_z_m is None else plate_z_m
     plate = box((clearance, clearance, z), (L - clearance, W - clearance, z + t), rough)

@@ -53,8 +53,20 @@ included: a quasi-static lever (dt ~ 1/sqrt(kn)), chosen so that the stiffness n
 kappa = kn / (sigma_n d50) stays above 1e4 (quick: 2.41e7 N/m in series, d50 30 mm, 45 kPa:
 kappa = 1.8e4; 6.7 kPa: 1.2e5), where shear strength no longer depends on kn. The quick
 preset's grains are in the same rigid-grain regime as the paper's. The shear velocity
-follows from the inertial number `shear_inertial_number` (1e-3 for both presets: at 1e-2,
-0.17 m/s, the servo could not hold the normal stress, see the README).
+follows from the inertial number `shear_inertial_number` (1e-3 for both presets).
+
+Shear damping. NewtonIntegrator's local damping opposes each body's absolute velocity, so
+on the grains carried along by the moving half it acts as a drag, which stiffens the sample
+against the shear by an amount that grows with the shear rate. Measured in the 60 mm test
+box (SMALL preset of tests/py/test_subballast.py, seed 2, the same prepared sample),
+tau / sigma_n at 1 mm: with the preparation's 0.7 kept for the shear, 2.75 / 2.18 / 1.81 at
+0.017 / 0.005 / 0.0017 m/s; with 0.2, 1.80 / 1.57 at 0.017 / 0.005 m/s; undamped, 1.14 /
+0.85 at 0.017 / 0.00425 m/s. Every damping falls towards the same quasi-static limit as the
+rate drops (the drag vanishes with the force fluctuations), and the undamped shear is the
+nearest to it at every rate, so the shear runs with `shear_damping` = 0 (friction and the
+servo dissipate the energy); the preparation and the consolidation keep `damping`. The
+undamped test is still rate-dependent at I = 1e-3 (-26 % for a 4 x slower shear): see
+the README's status.
 
 Soft preparation. Quasi-static compaction needs a small inertial number, hence a number of
 steps proportional to 1 / dt, and the stable dt goes as 1 / sqrt(kn). With kn scaled by
@@ -120,6 +132,7 @@ class SamplePreset:
     guard_settle_max_steps: int = 20_000  # with a grid: steps allowed for the upper layer to settle once the guards are out
     grid_mass_scale: Optional[float] = None  # with a grid: mass x this from its release on (None: the rule in the module doc)
     shear_inertial_number: float = 1e-3  # the shear velocity's inertial number (shearbox.quasi_static_velocity)
+    shear_damping: float = 0.0          # NewtonIntegrator's local damping while shearing (see the module doc)
     restore_steps: int = 300            # steps per doubling while the stiffness is brought back
     params: materials.LinearBondParameters = materials.SUBBALLAST
 
@@ -129,6 +142,9 @@ class SamplePreset:
         for k in ("fill_solid_fraction", "start_scale"):
             if not 0 < getattr(self, k) < 1:
                 raise ValueError(f"SamplePreset.{k} = {getattr(self, k)} is invalid: expected 0 < value < 1")
+        for k in ("damping", "shear_damping"):
+            if not 0 <= getattr(self, k) < 1:
+                raise ValueError(f"SamplePreset.{k} = {getattr(self, k)} is invalid: expected 0 <= damping < 1")
         if not 0 < self.shear_inertial_number < 1:
             raise ValueError(f"SamplePreset.shear_inertial_number = {self.shear_inertial_number} is invalid: expected "
                              "0 < I < 1")

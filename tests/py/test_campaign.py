@@ -60,6 +60,11 @@ def test_summary_keys_ranges_and_files(tiny_run):
               "shear.png", "fabric.png", "prepared.yade.gz", "checkpoint.yade.gz"):
         assert os.path.getsize(os.path.join(out, f)) > 0, f
     assert rows[0]["normal_stress_kPa"] == pytest.approx(6.7, rel=0.02)    # consolidated before shearing
+    # consolidated with the preparation's damping, sheared (and checkpointed) with the shear's
+    from yade_geogrid import bonds
+    sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
+    assert SMALL.shear_damping != SMALL.damping
+    assert bonds.labelled("newton").damping == summary["shear_damping"] == SMALL.shear_damping
 
 
 def test_paraview_files_of_the_first_snapshot(tiny_run):

@@ -227,3 +227,36 @@ def test_shear_record_sees_the_forces_with_two_threads(consolidated, tmp_path):
     rows = sb.read_record(str(tmp_path / "shear.csv"))
     assert len(rows) == 3 and rows[-1]["stress_ratio"] > 0.1
     assert all(r["shear_force_N"] != 0 and r["moving_half_force_N"] != 0 for r in rows[1:])
+
+
+@pytest.mark.parametrize("moving", ["lower", "upper"])
+def test_the_other_half_stays_closed_at_the_shear_plane_over_the_whole_travel(moving):
+    # After the moving half has travelled 30 mm (the lab test) and 60 mm (the walls' travel
+    # allowance), every point of the fixed half's footprint at the shear plane lies either
+    # over the moving half's interior or on a face of one of its walls: no grain can leave
+    # the fixed half through the strip the moving half uncovers (30 mm is more than the
+    # walls' 10 mm thickness).
+    O.reset()
+    g = sb.BoxGeometry()
+    box = sb.build_box(g, moving=moving)
+    half = g.shear_plane_z_m
+    for d in (0.03, 0.2 * g.length_m):
+        for i in box.moving:
+            O.bodies[i].state.pos += (d, 0, 0)
+
+        def closed(x, y):
+            if d < x < g.length_m + d:           # over the moved half's grains
+                return True
+            for i in box.moving:
+                b = O.bodies[i]
+                c, e = b.state.pos, b.shape.extents
+                face = c[2] + e[2] if moving == "lower" else c[2] - e[2]
+                if abs(face - half) < 1e-9 and abs(x - c[0]) <= e[0] + 1e-12 and abs(y - c[1]) <= e[1] + 1e-12:
+                    return True
+            return False
+        for x in [k * g.length_m / 60 for k in range(61)]:
+            for y in (0.001, g.width_m / 2, g.width_m - 0.001):
+                assert closed(x, y), (moving, d, x, y)
+        for i in box.moving:
+            O.bodies[i].state.pos -= (d, 0, 0)
+    O.reset()

@@ -152,6 +152,8 @@ def test_bad_preset_is_refused():
         dataclasses.replace(sbl.preset("quick"), compaction_stress_Pa=-20e3)
     with pytest.raises(ValueError, match="fill_solid_fraction = 1.2"):
         dataclasses.replace(sbl.preset("quick"), fill_solid_fraction=1.2)
+    with pytest.raises(ValueError, match="shear_damping = 1.0"):
+        dataclasses.replace(sbl.preset("quick"), shear_damping=1.0)
 
 
 def test_grains_are_placed_clear_of_an_installed_grid():
