@@ -13,8 +13,9 @@ the run got, so that the same call resumes an interrupted run instead of startin
    (DIR/fabric.csv), and at eps_s = 0, 5 and 10 % a polar histogram (DIR/polar.csv), the
    contact-force profile (DIR/force_profile_<pct>.csv) and, with a grid, its bond strains
    (DIR/grid_strain_<pct>.csv), and 3D files for ParaView of grains, grid (bonds coloured
-   by axial strain) and walls (DIR/paraview_<pct>_{grains,grid,walls}.vtk, see paraview.py). After each segment the scene is saved to
-   DIR/checkpoint.yade.gz with the recorder's state in DIR/state.json.
+   by axial strain) and walls (DIR/paraview_<pct>_{grains,grid,walls}.vtk, see
+   paraview.py). After each segment the scene is saved to DIR/checkpoint.yade.gz with the
+   recorder's state in DIR/state.json.
 4. DIR/summary.json (peak_stress_ratio, shear_strain_at_peak, normal_strain_at_10pct - at the
    end of a shorter test -, max_inertial_number, n_clumps, n_grid_spheres, seconds summed
    over every session of the run) and the plots (DIR/shear.png, DIR/fabric.png).

@@ -112,7 +112,7 @@ def build_box(geometry: BoxGeometry = BoxGeometry(), moving: str = "lower", plat
         # half moves by up to `travel`, its top (or bottom) face keeps covering the strip
         # 0 <= x <= displacement of the other half's footprint, which would otherwise open
         # onto the space behind the moving wall once the displacement exceeds the wall's
-        # thickness (grains of the fixed upper half poured into it beyond 10 mm of shear).
+        # thickness (10 mm): the fixed half's grains could pour out through it.
         back = t + (travel if trailing_lip else 0.0)
         return [box((-back, -t, z0), (0, W + t, z1), wall),
                 box((L, -t, z0), (L + t, W + t, z1), wall),
