@@ -18,9 +18,9 @@ Two things make the sub-volume a stable packing, both stated in the report:
   geometrically similar packing: the same number of spheres and contacts per sphere, so the
   same work per step, while its time step is similar_scale^1.5 times longer (dt ~ sqrt(m/k)
   with m ~ d^3 at Table 3's fixed contact stiffness), which lets the growth - tuned in steps -
-  pack it instead of jamming it (at the paper's own size the same growth held the plate at
-  about 100 kPa and stalled at 0.92 x size). The paper's time step is the measured one
-  divided by similar_scale^1.5.
+  pack it instead of jamming it (at the paper's own size the same growth was still at
+  0.92 x size after its 2,000 steps, the plate at about 100 kPa). The paper's time step is
+  the measured one divided by similar_scale^1.5.
 """
 import json
 import os
