@@ -187,7 +187,6 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
             if os.path.exists(os.path.join(out_dir, name)):
                 os.remove(os.path.join(out_dir, name))
         state["snapshots"] = []
-        bonds.labelled("newton").damping = p.shear_damping     # saved with the checkpoints from here on
         rec = sb.ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=case.normal_stress_Pa)
     v = case.velocity_m_s or sb.quasi_static_velocity(state["density_kg_m3"], case.normal_stress_Pa,
                                                       p.shear_inertial_number)
@@ -218,7 +217,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
                 target = eps * box.geometry.length_m
         run = sb.shear(box, servo, v, target, csv_path, state["d50_m"], state["density_kg_m3"], progress=progress,
                        recorder=rec, inertial_limit=max(sb.INERTIAL_NUMBER_LIMIT, 1.01 * p.shear_inertial_number),
-                       total_m=case.distance_m)
+                       total_m=case.distance_m, damping=p.shear_damping)
         state["inertial_number"] = run.inertial_number
         sb.save_scene(box, os.path.join(out_dir, "checkpoint.yade.gz"))
         state.update(checkpoint=True, recorder=rec.state())

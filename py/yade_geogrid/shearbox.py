@@ -442,7 +442,7 @@ class ShearRun:
 
 def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path: str, d50_m: float,
           density_kg_m3: float, record_every_m: float = 1e-3, check_every: int = 20, integral_steps: float = 400,
-          progress=True, recorder=None, inertial_limit=INERTIAL_NUMBER_LIMIT, total_m=None):
+          progress=True, recorder=None, inertial_limit=INERTIAL_NUMBER_LIMIT, total_m=None, damping=None):
     """Drive the moving half along +x at `velocity_m_s` until it has travelled `distance_m`,
     recording every `record_every_m` (see ShearRecorder) to `csv_path`. Reports the inertial
     number (see inertial_number) and warns when it exceeds inertial_limit (1e-3: not quasi-static).
@@ -454,6 +454,11 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     SHEAR_INTEGRAL_WINDOW x the target so that the integral part removes lags larger than the
     target itself.
 
+    damping: NewtonIntegrator's local damping while shearing (None: leave it as it is). The
+    local damping opposes each body's absolute velocity, so on the grains carried by the
+    moving half it is a drag that stiffens the test more the faster it shears (see the
+    subballast module doc, "Shear damping"); the campaign shears undamped.
+
     recorder: a ShearRecorder to go on with (a test sheared in segments, or resumed from a
     checkpoint); distance_m is then counted from its start and no first row is forced.
     total_m: the whole test's distance, when this call shears one segment of it (the
@@ -462,6 +467,9 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
         raise ValueError(f"shear velocity = {velocity_m_s} m/s is invalid: expected > 0")
     if not distance_m > 0:
         raise ValueError(f"shear distance = {distance_m} m is invalid: expected > 0")
+    if damping is not None and not 0 <= damping < 1:
+        raise ValueError(f"shear damping = {damping} is invalid: expected 0 <= damping < 1")
+    from . import bonds
     inum = inertial_number(velocity_m_s, d50_m, density_kg_m3, servo.targetStress)
     msg = f"shear: v = {velocity_m_s:g} m/s, inertial number I = {inum:.2e}"
     if inum > inertial_limit:
@@ -472,6 +480,8 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     # constant-volume loading, and the normal stress climbs without bound
     servo_for_packed_sample(servo, integral_steps, max_velocity_m_s=max(servo.maxVelocity, velocity_m_s),
                             integral_window=SHEAR_INTEGRAL_WINDOW)
+    if damping is not None:
+        bonds.labelled("newton").damping = damping
     if recorder is None:
         rec = ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=servo.targetStress,
                             every_m=record_every_m)
@@ -479,7 +489,6 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     else:   # go on with a record: distance_m is counted from its start
         rec = recorder
     set_shear_velocity(box, velocity_m_s)
-    from . import bonds
     bonds.insert_before_integrator(pyrunner(rec, check_every, label="shearRecorder"))
     t0, it0 = time.time(), O.iter
     last_print, dh0 = t0, rec.displacement_m()

@@ -260,3 +260,17 @@ def test_the_other_half_stays_closed_at_the_shear_plane_over_the_whole_travel(mo
         for i in box.moving:
             O.bodies[i].state.pos -= (d, 0, 0)
     O.reset()
+
+
+@pytest.mark.parametrize("kwargs, value", [(dict(velocity_m_s=0.0), "shear velocity = 0.0"),
+                                           (dict(distance_m=-1e-3), "shear distance = -0.001"),
+                                           (dict(damping=1.5), "shear damping = 1.5")])
+def test_bad_shear_arguments_are_refused_before_any_step(consolidated, tmp_path, kwargs, value):
+    box, servo = load(consolidated[0])
+    it = O.iter
+    args = dict(velocity_m_s=0.001, distance_m=1e-3)
+    args.update({k: v for k, v in kwargs.items() if k in args})
+    with pytest.raises(ValueError, match=value):
+        sb.shear(box, servo, args["velocity_m_s"], args["distance_m"], str(tmp_path / "s.csv"), d50_m=5e-3,
+                 density_kg_m3=PARAMS.density_kg_m3, progress=False, damping=kwargs.get("damping"))
+    assert O.iter == it and not (tmp_path / "s.csv").exists()
