@@ -81,7 +81,8 @@ import statistics
 
 times = {"ParallelBond": [], "CohesionMoment": []}
 for rep in range(repeats):
-    for kind in times:
+    # Alternate which law runs first, so that a drift of the machine's speed does not favour one.
+    for kind in (list(times) if rep % 2 == 0 else list(times)[::-1]):
         n, per, wall = measure(kind)
         times[kind].append(per)
         print(f"  repeat {rep}: {kind:15s} {n} bonds, InteractionLoop {per:7.1f} ns per bond-step, wall {wall:.2f} s")
@@ -89,3 +90,7 @@ for stat, f in (("best", min), ("median", statistics.median)):
     pb, coh = f(times["ParallelBond"]), f(times["CohesionMoment"])
     print(f"{stat:6s} of {repeats}: ParallelBond {pb:7.1f} ns, CohesionMoment {coh:7.1f} ns per bonded interaction "
           f"per step; ratio {pb / coh:.3f}  (target <= 1.0)")
+# Each repeat's two runs are back to back, so their ratio shares the machine's state of the moment.
+paired = sorted(p / c for p, c in zip(times["ParallelBond"], times["CohesionMoment"]))
+print(f"paired ratios (per repeat): median {statistics.median(paired):.3f}, "
+      f"quartiles {paired[len(paired) // 4]:.3f} - {paired[(3 * len(paired)) // 4]:.3f}")

@@ -44,7 +44,6 @@ namespace {
 		const pb::Section s = pb::section(std::min(m1.pbRadiusMultiplier, m2.pbRadiusMultiplier), g.radius1, g.radius2);
 		p.pbState           = ParallelBondPhys::bonded;
 		p.pbRadius          = s.radius;
-		p.pbArea            = s.area;
 		p.pbKn              = std::min(m1.pbKn, m2.pbKn);
 		p.pbKs              = std::min(m1.pbKs, m2.pbKs);
 		p.pbTensileStrength = std::min(m1.pbTensileStrength, m2.pbTensileStrength);
@@ -55,7 +54,6 @@ namespace {
 		p.pbShearForce      = Vector3r::Zero();
 		p.pbTwistMoment     = 0;
 		p.pbBendingMoment   = Vector3r::Zero();
-		p.pbSigmaMax = p.pbTauMax = 0;
 		p.kn                      = p.linearKn + p.pbKn * s.area;
 		p.ks                      = p.linearKs + p.pbKs * s.area;
 		p.kr                      = p.pbKn * s.inertia;
@@ -74,6 +72,18 @@ void ParallelBondMat::setFrictionAngle(Real a)
 	p.frictionAngle          = a;
 	pb::checkMaterial(p, "ParallelBondMat");
 	frictionAngle = a;
+}
+
+Real ParallelBondPhys::getArea() const { return pb::sectionFromRadius(pbRadius).area; }
+
+Real ParallelBondPhys::getSigmaMax() const
+{
+	return pbRadius > 0 ? pb::peakStresses(loadsOf(*this), pb::sectionFromRadius(pbRadius), pbMomentFactor).sigma : 0;
+}
+
+Real ParallelBondPhys::getTauMax() const
+{
+	return pbRadius > 0 ? pb::peakStresses(loadsOf(*this), pb::sectionFromRadius(pbRadius), pbMomentFactor).tau : 0;
 }
 
 void ParallelBondPhys::breakBond(int why)
@@ -177,10 +187,7 @@ bool Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(shared_ptr<IGeom>& ig, shar
 		const pb::Section sec   = pb::sectionFromRadius(phys->pbRadius);
 		pb::addIncrements(loads, d, sec, pb::Stiffness { phys->pbKn, phys->pbKs });
 		const pb::Strength strength { phys->pbTensileStrength, phys->pbCohesion, phys->pbFrictionAngle, phys->pbMomentFactor };
-		const pb::PeakStresses peak = pb::peakStresses(loads, sec, strength.momentFactor);
-		phys->pbSigmaMax            = peak.sigma;
-		phys->pbTauMax              = peak.tau;
-		const pb::Failure f         = pb::checkFailure(peak, strength);
+		const pb::Failure  f        = pb::checkFailure(loads, sec, strength);
 		if (f == pb::Failure::none) {
 			phys->pbNormalForce   = loads.normalForce;
 			phys->pbShearForce    = loads.shearForce;

@@ -51,8 +51,13 @@ public:
 	enum { neverBonded = 0, brokenTension = 1, brokenShear = 2, bonded = 3 };
 	bool isBonded() const { return pbState == bonded; }
 	void breakBond(int why);
+	// Derived from the stored radius and loads rather than stored: a bond per grid contact
+	// is touched every step, and fewer bytes per interaction is less memory traffic.
+	Real getArea() const;
+	Real getSigmaMax() const;
+	Real getTauMax() const;
 	// clang-format off
-	YADE_CLASS_BASE_DOC_ATTRS_CTOR(ParallelBondPhys, RotStiffFrictPhys,
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(ParallelBondPhys, RotStiffFrictPhys,
 		"Interaction physics of the linear + parallel-bond model. :yref:`kn<NormPhys.kn>`, :yref:`ks<NormShearPhys.ks>` hold the "
 		"contact's current tangent stiffness (linear part plus, while bonded, k̄n·Ā and k̄s·Ā) and "
 		":yref:`kr<RotStiffFrictPhys.kr>`, :yref:`ktw<RotStiffFrictPhys.ktw>` the bond's bending and twisting stiffness "
@@ -61,7 +66,6 @@ public:
 		"moments are those acting on body 2; the normal points from body 1 to body 2.",
 		((int, pbState, 0, , "Bond state, PFC's codes: 0 never bonded, 1 broken in tension, 2 broken in shear, 3 bonded."))
 		((Real, pbRadius, 0, , "Bond radius R̄ = λ̄·min(R1, R2) [m]."))
-		((Real, pbArea, 0, , "Bond cross-section area Ā = πR̄² [m²]."))
 		((Real, pbKn, 0, , "Bond normal stiffness per unit area k̄n [Pa/m] of this contact."))
 		((Real, pbKs, 0, , "Bond shear stiffness per unit area k̄s [Pa/m] of this contact."))
 		((Real, pbTensileStrength, std::numeric_limits<Real>::infinity(), , "Bond tensile strength σ̄c [Pa]."))
@@ -72,8 +76,6 @@ public:
 		((Vector3r, pbShearForce, Vector3r::Zero(), , "Bond shear force F̄s on body 2 [N] (global frame, in the contact plane)."))
 		((Real, pbTwistMoment, 0, , "Bond twisting moment M̄t on body 2 about the normal [N·m]."))
 		((Vector3r, pbBendingMoment, Vector3r::Zero(), , "Bond bending moment M̄b on body 2 [N·m] (global frame, in the contact plane)."))
-		((Real, pbSigmaMax, 0, , "Current peak normal stress of the bond σ̄ = −F̄n/Ā + β̄|M̄b|R̄/Ī [Pa], tension positive."))
-		((Real, pbTauMax, 0, , "Current peak shear stress of the bond τ̄ = |F̄s|/Ā + β̄|M̄t|R̄/J̄ [Pa]."))
 		((Real, linearKn, 0, , "Normal stiffness of the linear part [N/m] (the two bodies' kn in series)."))
 		((Real, linearKs, 0, , "Shear stiffness of the linear part [N/m] (the two bodies' ks in series)."))
 		((Vector3r, linearShearForce, Vector3r::Zero(), , "Shear force of the linear (frictional) part on body 2 [N]."))
@@ -81,7 +83,10 @@ public:
 		((Real, prevOverlap, 0, , "Overlap (penetration depth) at the last update [m]; its increase drives the bond normal force."))
 		((Real, linearRefOverlap, 0, , "Overlap at which the linear part carries no load [m]: the overlap of the pair when it was bonded (a bonded pair starts stress-free in both parts, as PFC's incremental linear mode; spheres of a grid may overlap by design), 0 for a pair never bonded. The linear normal force is k_n·max(overlap − linearRefOverlap, 0)."))
 		,
-		createIndex();
+		createIndex();,
+		.add_property("pbArea", &ParallelBondPhys::getArea, "Bond cross-section area Ā = πR̄² [m²] (read-only, from pbRadius; 0 if never bonded).")
+		.add_property("pbSigmaMax", &ParallelBondPhys::getSigmaMax, "Current peak normal stress of the bond σ̄ = −F̄n/Ā + β̄|M̄b|R̄/Ī [Pa], tension positive (read-only, from the current loads; 0 once broken or if never bonded).")
+		.add_property("pbTauMax", &ParallelBondPhys::getTauMax, "Current peak shear stress of the bond τ̄ = |F̄s|/Ā + β̄|M̄t|R̄/J̄ [Pa] (read-only, from the current loads; 0 once broken or if never bonded).")
 	);
 	// clang-format on
 	REGISTER_CLASS_INDEX(ParallelBondPhys, RotStiffFrictPhys);

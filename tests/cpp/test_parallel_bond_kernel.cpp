@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 using namespace geogrid::pbond;
 
@@ -173,6 +174,42 @@ TEST(Strength, BendingFailureScalesWithMomentFactor)
 	st.momentFactor = 0;
 	l.bendingMoment *= 1e6;
 	EXPECT_EQ(checkFailure(l, s, st), Failure::none);
+}
+
+TEST(Strength, CheckFromLoadsDecidesAsThePeakStresses)
+{
+	// The law's division- and root-free check must take the decision that the peak stresses
+	// of the documented formulas take, for loads of every sign and mix; cases within 1e-9
+	// (relative) of a threshold, where rounding of the two forms may differ, are skipped.
+	const Section s = sec();
+	std::mt19937_64 rng(7);
+	std::uniform_real_distribution<double> u(-1, 1);
+	int compared = 0, broken[3] = { 0, 0, 0 };
+	for (int k = 0; k < 20000; ++k) {
+		Strength st;
+		st.tensile       = 297e6 * (1 + u(rng));
+		st.cohesion      = 297e6 * (1 + u(rng));
+		st.frictionAngle = (k % 2) ? 0.6 * (1 + u(rng)) : 0.0;
+		st.momentFactor  = 0.5 * (1 + u(rng));
+		Loads l;
+		const double F = 297e6 * s.area, M = F * s.radius;
+		l.normalForce   = F * u(rng);
+		l.shearForce    = F * Vec3(u(rng), u(rng), u(rng));
+		l.twistMoment   = M * u(rng);
+		l.bendingMoment = M * Vec3(u(rng), u(rng), u(rng));
+		const PeakStresses p = peakStresses(l, s, st.momentFactor);
+		const double tStrength = shearStrength(st, p.compressive);
+		if (std::abs(p.sigma - st.tensile) < 1e-9 * st.tensile || std::abs(p.tau - tStrength) < 1e-9 * st.cohesion) continue;
+		const Failure expected = checkFailure(p, st);
+		EXPECT_EQ(checkFailure(l, s, st), expected) << "case " << k;
+		++compared;
+		++broken[int(expected)];
+	}
+	EXPECT_GT(compared, 19000);
+	// all three outcomes occur, so each branch of the check was compared
+	EXPECT_GT(broken[0], 1000);
+	EXPECT_GT(broken[1], 1000);
+	EXPECT_GT(broken[2], 1000);
 }
 
 TEST(Energy, QuadraticFormOfTheLoads)

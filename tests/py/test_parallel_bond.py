@@ -195,6 +195,31 @@ def test_tension_failure_at_tensile_strength():
     assert not O.interactions[a, b].isReal  # broken and separated: erased
 
 
+def test_section_and_peak_stresses_are_derived_read_only_values():
+    a, b, i = bonded_pair(P.replace(pb_tensile_Pa=1e6, pb_cohesion_Pa=1e12))
+    assert i.phys.pbArea == pytest.approx(A, rel=1e-15)
+    with pytest.raises(AttributeError):
+        i.phys.pbSigmaMax = 1.0
+    # Tension then bending, each alone and exact: sigma = -Fn/A, then + |Mb| R / I.
+    d = 1e-8
+    move(b, vel=(d / (100 * O.dt), 0, 0), steps=100)
+    assert i.phys.pbSigmaMax == pytest.approx(P.pb_kn_Pa_m * d, rel=EXACT)
+    assert i.phys.pbTauMax == 0
+    s = O.bodies[b].state
+    s.vel, s.angVel = (0, 0, 0), (0, 0, 1e-6 / (100 * O.dt))
+    for _ in range(100):
+        O.step()
+    mb = i.phys.pbBendingMoment.norm()
+    assert mb > 0
+    assert i.phys.pbSigmaMax == pytest.approx(-i.phys.pbNormalForce / A + mb * RB / I, rel=EXACT)
+    # Broken (in tension, then erased as the gap opens; the physics object is kept here):
+    # loads and hence peak stresses vanish, the section stays on record.
+    phys = i.phys
+    _load_until_break(i, b, vel=(1e-3 * 1e6 / (P.pb_kn_Pa_m * O.dt), 0, 0))
+    assert phys.pbState == 1 and phys.pbSigmaMax == 0 and phys.pbTauMax == 0
+    assert phys.pbArea == pytest.approx(A, rel=1e-15)
+
+
 @pytest.mark.parametrize("phi_deg, sigma_n", [(0.0, 0.0), (0.0, 2e6), (30.0, 2e6)])
 def test_shear_failure_with_and_without_compression(phi_deg, sigma_n):
     c = 1e6

@@ -204,9 +204,22 @@ namespace pbond {
 		if (p.tau >= shearStrength(st, p.compressive)) return Failure::shear;
 		return Failure::none;
 	}
+	// The same decision from the loads, without forming the stresses: both criteria multiplied
+	// by A R > 0 and, where both sides are non-negative, squared, so that no division and no
+	// square root is taken (the law checks every bond every step; peakStresses is for output):
+	//   tension: 4 beta |Mb| >= (sigma_c A + Fn) R,
+	//   shear:   |Fs| R      >= (c A + Fn tan(phi)) R - 2 beta |Mt|.
 	inline Failure checkFailure(const Loads& l, const Section& s, const Strength& st)
 	{
-		return checkFailure(peakStresses(l, s, st.momentFactor), st);
+		const double tensionSide = (st.tensile * s.area + l.normalForce) * s.radius;
+		if (tensionSide <= 0) return Failure::tension; // the left side is never negative
+		const double bending = 4 * st.momentFactor;
+		if (bending * bending * l.bendingMoment.squaredNorm() >= tensionSide * tensionSide) return Failure::tension;
+		double strengthForce = st.cohesion * s.area;
+		if (st.frictionAngle != 0) strengthForce += l.normalForce * std::tan(st.frictionAngle);
+		const double shearSide = strengthForce * s.radius - 2 * st.momentFactor * std::abs(l.twistMoment);
+		if (shearSide <= 0) return Failure::shear;
+		return l.shearForce.squaredNorm() * (s.radius * s.radius) >= shearSide * shearSide ? Failure::shear : Failure::none;
 	}
 
 	// Elastic strain energy stored in the bond [J].
@@ -261,10 +274,10 @@ namespace pbond {
 	inline bool updateLinearShear(Vec3& shearForce, const Vec3& shearIncrement, double ks, double normalForce, double frictionCoefficient)
 	{
 		shearForce -= ks * shearIncrement;
-		const double cap = frictionCoefficient * std::max(normalForce, 0.0);
-		const double mag = shearForce.norm();
-		if (mag > cap) {
-			shearForce = (mag > 0) ? Vec3(shearForce * (cap / mag)) : Vec3::Zero();
+		const double cap  = frictionCoefficient * std::max(normalForce, 0.0);
+		const double mag2 = shearForce.squaredNorm(); // the square root only when sliding
+		if (mag2 > cap * cap) {
+			shearForce = (cap > 0) ? Vec3(shearForce * (cap / std::sqrt(mag2))) : Vec3::Zero();
 			return true;
 		}
 		return false;
