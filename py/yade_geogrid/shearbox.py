@@ -442,7 +442,8 @@ class ShearRun:
 
 def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path: str, d50_m: float,
           density_kg_m3: float, record_every_m: float = 1e-3, check_every: int = 20, integral_steps: float = 400,
-          progress=True, recorder=None, inertial_limit=INERTIAL_NUMBER_LIMIT, total_m=None, damping=None):
+          progress=True, recorder=None, inertial_limit=INERTIAL_NUMBER_LIMIT, total_m=None, damping=None,
+          ramp_m=0.0):
     """Drive the moving half along +x at `velocity_m_s` until it has travelled `distance_m`,
     recording every `record_every_m` (see ShearRecorder) to `csv_path`. Reports the inertial
     number (see inertial_number) and warns when it exceeds inertial_limit (1e-3: not quasi-static).
@@ -462,13 +463,19 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     recorder: a ShearRecorder to go on with (a test sheared in segments, or resumed from a
     checkpoint); distance_m is then counted from its start and no first row is forced.
     total_m: the whole test's distance, when this call shears one segment of it (the
-    progress line's time left is then that of the whole test)."""
+    progress line's time left is then that of the whole test).
+    ramp_m: the moving half starts smoothly: over its first ramp_m [m] of travel (counted
+    from the recorder's start, so a resumed test goes on where it was) its velocity is
+    velocity_m_s * sqrt(displacement / ramp_m), at least 2 % of it - constant acceleration
+    from rest - instead of a jump. 0 (default): the full velocity from the first step."""
     if not velocity_m_s > 0:
         raise ValueError(f"shear velocity = {velocity_m_s} m/s is invalid: expected > 0")
     if not distance_m > 0:
         raise ValueError(f"shear distance = {distance_m} m is invalid: expected > 0")
     if damping is not None and not 0 <= damping < 1:
         raise ValueError(f"shear damping = {damping} is invalid: expected 0 <= damping < 1")
+    if not ramp_m >= 0:
+        raise ValueError(f"shear start ramp = {ramp_m} m is invalid: expected >= 0 m")
     from . import bonds
     inum = inertial_number(velocity_m_s, d50_m, density_kg_m3, servo.targetStress)
     msg = f"shear: v = {velocity_m_s:g} m/s, inertial number I = {inum:.2e}"
@@ -488,15 +495,22 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
         rec(force=True)
     else:   # go on with a record: distance_m is counted from its start
         rec = recorder
-    set_shear_velocity(box, velocity_m_s)
+    def velocity_now():
+        d = rec.displacement_m()
+        return velocity_m_s if d >= ramp_m else velocity_m_s * max(0.02, math.sqrt(d / ramp_m))
+
     bonds.insert_before_integrator(pyrunner(rec, check_every, label="shearRecorder"))
     t0, it0 = time.time(), O.iter
     last_print, dh0 = t0, rec.displacement_m()
     block = 100       # steps per O.run, adapted to about 5 s of wall time (progress lines)
     try:
         while rec.displacement_m() < distance_m - 1e-12:
+            v = velocity_now()
+            set_shear_velocity(box, v)
             remaining = distance_m - rec.displacement_m()
-            steps = max(1, min(block, int(math.ceil(remaining / (velocity_m_s * O.dt)))))
+            steps = max(1, min(block, int(math.ceil(remaining / (v * O.dt)))))
+            if v < velocity_m_s:   # on the ramp: updated every 1 % of its duration 2 ramp / V
+                steps = max(1, min(steps, int(0.02 * ramp_m / (velocity_m_s * O.dt))))
             tb = time.time()
             O.run(steps, True)
             now = time.time()

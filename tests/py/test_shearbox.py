@@ -262,9 +262,36 @@ def test_the_other_half_stays_closed_at_the_shear_plane_over_the_whole_travel(mo
     O.reset()
 
 
+def test_the_start_ramp_accelerates_uniformly_from_rest(consolidated, tmp_path):
+    # Over the ramp the velocity is V sqrt(d / ramp): uniform acceleration V^2 / (2 ramp) from
+    # rest, the ramp taking 2 ramp / V of simulated time (against ramp / V at full speed).
+    # It is updated every 1 % of that time, over which the acceleration adds 1 % of V: the
+    # velocity lags the law by at most that (1.2 % allowed: the time stepper may lengthen
+    # the step within an update). Beyond the ramp (and the update that crosses it) it is V.
+    box, servo = load(consolidated[0])
+    v, ramp = 0.001, 0.2e-3
+    x0, t0 = O.bodies[box.moving[0]].state.pos[0], O.time
+    seen = []
+    bonds.insert_before_integrator(sb.pyrunner(
+        lambda: seen.append((O.bodies[box.moving[0]].state.pos[0] - x0, O.bodies[box.moving[0]].state.vel[0], O.time)),
+        5, label="rampProbe"))
+    sb.shear(box, servo, v, 0.3e-3, str(tmp_path / "ramp.csv"), d50_m=5e-3, density_kg_m3=PARAMS.density_kg_m3,
+             progress=False, ramp_m=ramp)
+    on_ramp = [(d, u) for d, u, _ in seen if d < ramp - 1e-12]
+    assert len(on_ramp) > 100
+    for d, u in on_ramp:
+        law = v * max(0.02, math.sqrt(d / ramp))
+        assert law - 0.012 * v <= u <= law + 1e-12
+    assert all(u == v for d, u, _ in seen if d > ramp * 1.03)
+    t_ramp = next(t for d, _, t in seen if d >= ramp) - t0
+    # starting at 2 % of V shortens it by up to 2 %, the 1 % lag lengthens it by up to 1 %
+    assert t_ramp == pytest.approx(2 * ramp / v, rel=0.03)
+
+
 @pytest.mark.parametrize("kwargs, value", [(dict(velocity_m_s=0.0), "shear velocity = 0.0"),
                                            (dict(distance_m=-1e-3), "shear distance = -0.001"),
-                                           (dict(damping=1.5), "shear damping = 1.5")])
+                                           (dict(damping=1.5), "shear damping = 1.5"),
+                                           (dict(ramp_m=-1e-4), "shear start ramp = -0.0001 m")])
 def test_bad_shear_arguments_are_refused_before_any_step(consolidated, tmp_path, kwargs, value):
     box, servo = load(consolidated[0])
     it = O.iter
@@ -272,5 +299,6 @@ def test_bad_shear_arguments_are_refused_before_any_step(consolidated, tmp_path,
     args.update({k: v for k, v in kwargs.items() if k in args})
     with pytest.raises(ValueError, match=value):
         sb.shear(box, servo, args["velocity_m_s"], args["distance_m"], str(tmp_path / "s.csv"), d50_m=5e-3,
-                 density_kg_m3=PARAMS.density_kg_m3, progress=False, damping=kwargs.get("damping"))
+                 density_kg_m3=PARAMS.density_kg_m3, progress=False, damping=kwargs.get("damping"),
+                 ramp_m=kwargs.get("ramp_m", 0.0))
     assert O.iter == it and not (tmp_path / "s.csv").exists()
