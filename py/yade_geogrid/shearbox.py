@@ -339,7 +339,14 @@ def load_scene(path):
     for p in (path, path + ".json"):
         if not os.path.exists(p):
             raise FileNotFoundError(f"{p} not found: expected a scene written by shearbox.save_scene")
-    O.load(path)
+    try:
+        O.load(path)
+    except RuntimeError as e:
+        # YADE's archives hold each class's attributes as they were when saved: one written
+        # by another build of YADE or of this plugin, whose classes changed, cannot be read
+        raise RuntimeError(f"{path} could not be loaded ({e}): expected a scene saved by this build of YADE and "
+                           "yade-geogrid (a scene saved by another build whose classes differ cannot be read; "
+                           "run that step again, e.g. in a new output directory)") from e
     with open(path + ".json") as fh:
         d = json.load(fh)
     d["geometry"] = BoxGeometry(**d["geometry"])

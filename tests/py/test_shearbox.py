@@ -207,6 +207,25 @@ def test_load_scene_names_a_missing_file(tmp_path):
         sb.load_scene(str(tmp_path / "nothing-here.yade.gz"))
 
 
+def test_load_scene_explains_a_scene_whose_classes_changed(tmp_path):
+    # A scene saved while a class had other attributes (here: one renamed in the archive,
+    # which XML makes editable) cannot be read; the message says why and what to do.
+    O.reset()
+    O.materials.append(materials.make_material(materials.GEOGRID))
+    path = str(tmp_path / "old.yade.xml")
+    O.save(path)
+    with open(path + ".json", "w") as fh:
+        fh.write("{}")
+    with open(path) as fh:
+        text = fh.read()
+    assert "<pbKn>" in text
+    with open(path, "w") as fh:
+        fh.write(text.replace("<pbKn>", "<pbKnOfAnOlderBuild>").replace("</pbKn>", "</pbKnOfAnOlderBuild>"))
+    with pytest.raises(RuntimeError, match="old.yade.xml could not be loaded .*saved by another build"):
+        sb.load_scene(path)
+    O.reset()
+
+
 @pytest.mark.skipif(not os.path.exists(os.path.join(os.path.dirname(__file__), "..", "..", "build", "yade.env")),
                     reason="needs the set-up of scripts/bootstrap")
 def test_shear_record_sees_the_forces_with_two_threads(consolidated, tmp_path):
