@@ -291,6 +291,13 @@ class ShearRecorder:
     def displacement_m(self):
         return O.bodies[self.box.moving[0]].state.pos[0] - self.start_x
 
+    def running_stress_ratio(self):
+        """tau / sigma_n [-] averaged over the calls since the last row (what the next row
+        will hold so far); the last row's value if there has been no call since."""
+        if self._sums[4] == 0:
+            return self.rows[-1]["stress_ratio"] if self.rows else float("nan")
+        return self._sums[1] / self._sums[4] / self.box.geometry.area_m2 / self.target_stress_Pa
+
     def __call__(self, force=False):
         fm, ff, fp = horizontal_forces(self.box)
         sums = self._sums
@@ -526,9 +533,9 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
             if progress and (now - last_print > 10 or rec.displacement_m() >= distance_m - 1e-12):
                 dh = rec.displacement_m()
                 rate = (dh - dh0) / (now - t0) if now > t0 else 0.0
-                left = ((total_m or distance_m) - dh) / rate if rate > 0 else float("nan")
+                left = max(0.0, (total_m or distance_m) - dh) / rate if rate > 0 else float("nan")
                 print(f"  step {O.iter}  shear {dh * 1e3:6.2f} mm  eps_s {dh / box.geometry.length_m:6.2%}  "
-                      f"tau/sigma {rec.rows[-1]['stress_ratio'] if rec.rows else float('nan'):.3f}  "
+                      f"tau/sigma {rec.running_stress_ratio():.3f}  "
                       f"{rate * 1e3 * 60:.2f} mm/min  time left {left:.0f} s", flush=True)
                 last_print = now
         if rec.last_m < distance_m - 1e-9:

@@ -101,6 +101,19 @@ def test_servo_holds_during_shear_and_the_box_balances(consolidated, tmp_path):
     mean_sigma = sum(r["normal_stress_kPa"] for r in rows[1:]) / len(rows[1:])
     assert mean_sigma == pytest.approx(TARGET / 1e3, rel=0.02)
     assert rows[-1]["stress_ratio"] > 0.1  # it does shear
+    # what the progress line shows between rows is the mean so far of the next row
+    rec = sb.ShearRecorder(box=box, servo=servo, path=str(tmp_path / "running.csv"), target_stress_Pa=TARGET,
+                           every_m=1.0)
+    rec(force=True)         # the first row, at the start (as shear() writes it)
+    for _ in range(5):
+        O.step()
+        rec()
+    so_far = rec.running_stress_ratio()
+    _, ff, fp = sb.horizontal_forces(box)
+    sixth = (ff + fp) / GEOM.length_m / GEOM.width_m / TARGET
+    row = rec(force=True)   # samples the same forces once more: the row is the mean of six
+    assert row["stress_ratio"] == pytest.approx((5 * so_far + sixth) / 6, rel=1e-12)
+    assert rec.running_stress_ratio() == row["stress_ratio"]
     # Quasi-static equilibrium: stop the box, let the sample come to rest under the servo;
     # then the drive force on the moving half balances the fixed half plus the plate.
     sb.set_shear_velocity(box, 0.0)
