@@ -76,15 +76,14 @@ void ParallelBondMat::setFrictionAngle(Real a)
 
 Real ParallelBondPhys::getArea() const { return pb::sectionFromRadius(pbRadius).area; }
 
-Real ParallelBondPhys::getSigmaMax() const
+pb::PeakStresses ParallelBondPhys::peak() const
 {
-	return pbRadius > 0 ? pb::peakStresses(loadsOf(*this), pb::sectionFromRadius(pbRadius), pbMomentFactor).sigma : 0;
+	return pbRadius > 0 ? pb::peakStresses(loadsOf(*this), pb::sectionFromRadius(pbRadius), pbMomentFactor) : pb::PeakStresses {};
 }
 
-Real ParallelBondPhys::getTauMax() const
-{
-	return pbRadius > 0 ? pb::peakStresses(loadsOf(*this), pb::sectionFromRadius(pbRadius), pbMomentFactor).tau : 0;
-}
+Real ParallelBondPhys::getSigmaMax() const { return peak().sigma; }
+
+Real ParallelBondPhys::getTauMax() const { return peak().tau; }
 
 void ParallelBondPhys::breakBond(int why)
 {

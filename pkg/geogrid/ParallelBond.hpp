@@ -8,6 +8,8 @@
 #include <pkg/dem/FrictPhys.hpp>
 #include <pkg/dem/ScGeom.hpp>
 
+#include "kernels/ParallelBondKernel.hpp"
+
 #include <limits>
 
 namespace yade {
@@ -56,6 +58,7 @@ public:
 	Real getArea() const;
 	Real getSigmaMax() const;
 	Real getTauMax() const;
+	geogrid::pbond::PeakStresses peak() const; // of the current loads; zeros if never bonded
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(ParallelBondPhys, RotStiffFrictPhys,
 		"Interaction physics of the linear + parallel-bond model. :yref:`kn<NormPhys.kn>`, :yref:`ks<NormShearPhys.ks>` hold the "
