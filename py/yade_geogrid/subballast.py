@@ -64,9 +64,10 @@ tau / sigma_n at 1 mm: with the preparation's 0.7 kept for the shear, 2.75 / 2.1
 0.85 at 0.017 / 0.00425 m/s. Every damping falls towards the same quasi-static limit as the
 rate drops (the drag vanishes with the force fluctuations), and the undamped shear is the
 nearest to it at every rate, so the shear runs with `shear_damping` = 0 (friction and the
-servo dissipate the energy); the preparation and the consolidation keep `damping`. The
-undamped test is still rate-dependent at I = 1e-3 (-26 % for a 4 x slower shear): see
-the README's status.
+servo dissipate the energy); the preparation and the consolidation keep `damping`. Whether
+the undamped test is quasi-static at I = 1e-3 is not settled: over three samples of that box
+the rates differ by 5-15 % either way, within its scatter (benchmarks/shear_rate_clumps.py;
+see the README's status).
 
 Soft preparation. Quasi-static compaction needs a small inertial number, hence a number of
 steps proportional to 1 / dt, and the stable dt goes as 1 / sqrt(kn). With kn scaled by
