@@ -218,6 +218,10 @@ def test_section_and_peak_stresses_are_derived_read_only_values():
     _load_until_break(i, b, vel=(1e-3 * 1e6 / (P.pb_kn_Pa_m * O.dt), 0, 0))
     assert phys.pbState == 1 and phys.pbSigmaMax == 0 and phys.pbTauMax == 0
     assert phys.pbArea == pytest.approx(A, rel=1e-15)
+    # its stiffness is the linear part's alone again, bending and twisting stiffness none
+    assert phys.kn == pytest.approx(P.kn_N_m / 2, rel=1e-12) and phys.linearKn == phys.kn
+    assert phys.ks == pytest.approx(P.ks_N_m / 2, rel=1e-12) and phys.linearKs == phys.ks
+    assert phys.kr == 0 and phys.ktw == 0
 
 
 @pytest.mark.parametrize("phi_deg, sigma_n", [(0.0, 0.0), (0.0, 2e6), (30.0, 2e6)])
