@@ -6,7 +6,7 @@
 # Usage: benchmarks/bond_law_instructions.sh [side] [steps]   (default 30 x 30 sheet, 60 steps)
 # CACHE=1 adds valgrind's cache simulation (32 KiB 8-way first-level data cache, 1 MiB
 # 16-way last level, 64-byte lines) and prints the first-level data-cache read and write
-# misses per call besides the instructions (about 50 x slower).
+# misses per call besides the instructions.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 . "$here/build/yade.env"
@@ -30,7 +30,7 @@ calls=$(grep -m1 "ParallelBond " "$out/log" | sed -E 's/.* ([0-9]+) bonds.*/\1/'
 calls=$(( calls * (steps + 20) ))   # bond_law_cost.py runs 20 warm-up steps before timing
 show=Ir; [ ${#cache[@]} -gt 0 ] && show=Ir,D1mr,D1mw
 callgrind_annotate --inclusive=yes --show=$show "$out/cg.out" | grep -v thunk > "$out/annotated"
-# column $2 of the law's line (1: instructions, 2: read misses, 3: write misses)
+# count LAW N: the N-th event column of LAW's line (1 instructions, 2 read misses, 3 write misses)
 count() { grep -m1 "$1::go" "$out/annotated" | awk -v c="$2" '{gsub(",", ""); gsub(/\([^)]*\)/, ""); $0 = $0; print $c}'; }
 pb=$(count Law2_ScGeom6D_ParallelBondPhys_ParallelBond 1)
 coh=$(count Law2_ScGeom6D_CohFrictPhys_CohesionMoment 1)
