@@ -13,9 +13,7 @@ import sys
 import tempfile
 import time
 
-from yade import O
-
-from yade_geogrid import grids, shearbox as sb, subballast
+from yade_geogrid import campaign, shearbox as sb, subballast
 
 if len(sys.argv) < 2:
     sys.exit("usage: benchmarks/shear_rate_quick.py DIR [distance_mm] [velocities] [sigma_n_Pa]: "
@@ -31,14 +29,7 @@ out = tempfile.mkdtemp(prefix="shear_rate_quick_")
 print(f"rate series on {src}: {distance_mm} mm at {velocities} m/s, {sigma_n / 1e3:g} kPa, shear damping "
       f"{p.shear_damping}; records in {out}", flush=True)
 for v in velocities:
-    box = sb.load_scene(os.path.join(src, "prepared.yade.gz"))
-    servo = sb.normal_stress_servo(box, sigma_n)
-    O.engines = sb.engines(box, servo, damping=p.damping)
-    if state["grid_ids"]:   # as the campaign: the preparation's grid mass scale, the sheet's time step
-        grids.scale_grid_mass(state["grid_ids"], state["sample"]["grid_mass_scale"])
-        grids.refresh_timestep(state["grid_ids"])
-    sb.servo_for_packed_sample(servo)
-    sb.consolidate(box, servo, unbalanced_force=lambda: subballast.unbalanced_force_ratio(state["clump_ids"]))
+    box, servo = campaign.consolidate_prepared(src, state, sigma_n, p, progress=False)
     path = os.path.join(out, f"v{v:g}.csv")
     rec = sb.ShearRecorder(box=box, servo=servo, path=path, target_stress_Pa=sigma_n, every_m=0.25e-3)
     rec(force=True)

@@ -128,6 +128,34 @@ def _snapshot(box, out_dir, pct, grid_ref):
         mm.bond_strains(grid_ref).to_csv(os.path.join(out_dir, f"grid_strain_{pct}.csv"))
 
 
+def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True):
+    """Load out_dir's prepared sample (with `state`, its DIR/state.json) and consolidate it to
+    normal_stress_Pa [Pa] under the servo, as a test does before it shears: the preset's
+    damping, the preparation's grid mass scale and the bonded sheet's time step restored.
+    Returns (box, servo)."""
+    from yade import O
+    from . import shearbox as sb
+    box = sb.load_scene(os.path.join(out_dir, "prepared.yade.gz"))
+    servo = sb.normal_stress_servo(box, normal_stress_Pa)
+    O.engines = sb.engines(box, servo, damping=preset.damping)
+    if state["grid_ids"]:   # the preparation's grid mass scale and weight, and the bonded sheet's time step
+        grids.scale_grid_mass(state["grid_ids"], state["sample"]["grid_mass_scale"])
+        grids.refresh_timestep(state["grid_ids"])
+    t_c, last = time.time(), [0.0]
+
+    def show(it, stress, ub):
+        if progress and time.time() - last[0] > 10:
+            last[0] = time.time()
+            print(f"  consolidation to {normal_stress_Pa / 1e3:g} kPa: step {it}  plate {stress / 1e3:.2f} kPa  "
+                  f"unbalanced {ub:.3f}  {time.time() - t_c:5.0f} s", flush=True)
+    # re-loading a packed sample that may still creep (grains settling through a grid's
+    # apertures): the integral part removes the proportional servo's steady lag
+    sb.servo_for_packed_sample(servo)
+    sb.consolidate(box, servo, unbalanced_force=lambda: subballast.unbalanced_force_ratio(state["clump_ids"]),
+                   progress=show)
+    return box, servo
+
+
 def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=True, stop_after_m=None):
     """Run (or resume) the test of `case` in out_dir (see the module doc). preset: a
     subballast.SamplePreset overriding case.preset (tests); geometry: a BoxGeometry.
@@ -164,24 +192,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
         if progress:
             print(f"resuming {out_dir} at {1e3 * rec.displacement_m():.2f} mm", flush=True)
     else:
-        box = sb.load_scene(os.path.join(out_dir, "prepared.yade.gz"))
-        servo = sb.normal_stress_servo(box, case.normal_stress_Pa)
-        O.engines = sb.engines(box, servo, damping=p.damping)
-        if state["grid_ids"]:   # the preparation's grid mass scale and weight, and the bonded sheet's time step
-            grids.scale_grid_mass(state["grid_ids"], state["sample"]["grid_mass_scale"])
-            grids.refresh_timestep(state["grid_ids"])
-        t_c, last = time.time(), [0.0]
-
-        def show(it, stress, ub):
-            if progress and time.time() - last[0] > 10:
-                last[0] = time.time()
-                print(f"  consolidation to {case.normal_stress_Pa / 1e3:g} kPa: step {it}  plate {stress / 1e3:.2f} kPa  "
-                      f"unbalanced {ub:.3f}  {time.time() - t_c:5.0f} s", flush=True)
-        # re-loading a packed sample that may still creep (grains settling through a grid's
-        # apertures): the integral part removes the proportional servo's steady lag
-        sb.servo_for_packed_sample(servo)
-        sb.consolidate(box, servo, unbalanced_force=lambda: subballast.unbalanced_force_ratio(state["clump_ids"]),
-                       progress=show)
+        box, servo = consolidate_prepared(out_dir, state, case.normal_stress_Pa, p, progress)
         # outputs of an attempt that never reached its first checkpoint start afresh
         for name in ("results.csv", "fabric.csv", "polar.csv"):
             if os.path.exists(os.path.join(out_dir, name)):

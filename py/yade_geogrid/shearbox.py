@@ -296,7 +296,11 @@ class ShearRecorder:
         will hold so far); the last row's value if there has been no call since."""
         if self._sums[4] == 0:
             return self.rows[-1]["stress_ratio"] if self.rows else float("nan")
-        return self._sums[1] / self._sums[4] / self.box.geometry.area_m2 / self.target_stress_Pa
+        return self._stress_ratio(self._sums[1] / self._sums[4])
+
+    def _stress_ratio(self, shear_force_N):
+        """Nominal shear stress over the target normal stress [-] for a mean shear force [N]."""
+        return shear_force_N / self.box.geometry.area_m2 / self.target_stress_Pa
 
     def __call__(self, force=False):
         fm, ff, fp = horizontal_forces(self.box)
@@ -318,7 +322,7 @@ class ShearRecorder:
                    shear_stress_kPa=shear / g.area_m2 / 1e3,
                    shear_stress_corrected_kPa=shear / (g.width_m * (g.length_m - dh)) / 1e3,
                    normal_stress_kPa=sigma / 1e3,
-                   stress_ratio=shear / g.area_m2 / self.target_stress_Pa,
+                   stress_ratio=self._stress_ratio(shear),
                    plate_displacement_mm=dplate * 1e3, normal_strain=dplate / self.height0_m,
                    moving_half_force_N=drive, plate_force_N=plate, iteration=O.iter, time_s=O.time)
         with open(self.path, "a", newline="") as fh:
