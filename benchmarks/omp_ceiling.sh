@@ -6,7 +6,11 @@
 # (STREAM's triad a = b + s c over arrays of 3 x 160 MB, far beyond the caches), each the
 # best of 5 timings at 1 and at N threads. A DEM step lies between the two: if the triad
 # scales worse than the arithmetic, memory bandwidth caps any engine that streams through
-# its bodies and interactions.
+# its bodies and interactions. Last, a latency-bound loop: dependent loads through a random
+# cycle over 256 MB (one 64-byte line per node), 1 and 4 independent chains per thread, as a
+# loop over scattered interaction, body and state objects does; if it scales worse than the
+# triad, memory latency (not bandwidth) is what two threads share. The chase runs on 4 kB
+# pages and on 2 MB transparent huge pages, to show what the page walks cost.
 # Usage: benchmarks/omp_ceiling.sh [threads]   (default 2)
 set -euo pipefail
 n=${1:-2}
@@ -16,6 +20,7 @@ cat > "$dir/ceiling.c" <<'C'
 #include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <sys/mman.h>
 
 static double compute(long iters)
 {
@@ -51,6 +56,66 @@ static void triad(double* a, const double* b, const double* c, long n)
 	for (long i = 0; i < n; ++i) a[i] = b[i] + 3.0 * c[i];
 }
 
+/* a random single cycle over nodes one cache line apart (Sattolo's shuffle), so that every
+   load depends on the previous one and misses the caches */
+typedef struct { long next; long pad[7]; } node;
+static node* make_cycle(long nodes, int huge)
+{
+	node* v = aligned_alloc(2L << 20, nodes * sizeof(node));
+	/* transparent huge pages (2 MB) for this array only, when asked: the kernel here gives
+	   them on request (madvise) */
+	if (huge) madvise(v, nodes * sizeof(node), MADV_HUGEPAGE);
+	else madvise(v, nodes * sizeof(node), MADV_NOHUGEPAGE);
+	long* perm = malloc(nodes * sizeof(long));
+	for (long i = 0; i < nodes; ++i) perm[i] = i;
+	unsigned long long s = 88172645463325252ULL;
+	for (long i = nodes - 1; i > 0; --i) {
+		s ^= s << 13; s ^= s >> 7; s ^= s << 17;
+		long j = (long)(s % (unsigned long long)i), t = perm[i];
+		perm[i] = perm[j]; perm[j] = t;
+	}
+	for (long i = 0; i < nodes; ++i) v[perm[i]].next = perm[(i + 1) % nodes];
+	free(perm);
+	return v;
+}
+
+/* each thread walks `chains` independent chains, `steps` loads each; returns the seconds */
+static double chase(const node* v, long nodes, int threads, int chains, long steps)
+{
+	omp_set_num_threads(threads);
+	long   sink = 0;
+	double t0   = omp_get_wtime();
+#pragma omp parallel num_threads(threads) reduction(+ : sink)
+	{
+		long p[4];
+		int  tid = omp_get_thread_num();
+		for (int j = 0; j < chains; ++j) p[j] = ((long)(tid * chains + j) * (nodes / 16)) % nodes;
+		for (long k = 0; k < steps; ++k)
+			for (int j = 0; j < chains; ++j) p[j] = v[p[j]].next;
+		for (int j = 0; j < chains; ++j) sink += p[j];
+	}
+	double t = omp_get_wtime() - t0;
+	if (sink == -1) printf("%ld\n", sink);
+	return t;
+}
+
+/* best of 5: nanoseconds per load and speed-up of `threads` threads (each with its own
+   chains, so the work grows with the threads) over one */
+static void latency(int threads, int chains, int huge)
+{
+	const long nodes = 4L * 1024 * 1024, steps = 4L * 1000 * 1000;
+	node*      v     = make_cycle(nodes, huge);
+	double     t1 = 1e30, tn = 1e30;
+	for (int r = 0; r < 5; ++r) {
+		double a = chase(v, nodes, 1, chains, steps), b = chase(v, nodes, threads, chains, steps);
+		if (a < t1) t1 = a;
+		if (b < tn) tn = b;
+	}
+	printf("latency-bound chase, %d chain(s) per thread, %s pages: %.1f ns per load at 1 thread, %.1f at %d: speed-up %.2f\n", chains, huge ? "2 MB" : "4 kB",
+	       t1 / (steps * chains) * 1e9, tn / (steps * chains) * 1e9, threads, threads * t1 / tn);
+	free(v);
+}
+
 static double best(int which, int threads, double* a, double* b, double* c, long n)
 {
 	omp_set_num_threads(threads);
@@ -83,6 +148,10 @@ int main(int argc, char** argv)
 	printf("memory-bound triad: %.1f GB/s at 1 thread, %.1f GB/s at %d: speed-up %.2f\n", bytes / m1 / 1e9,
 	       bytes / mn / 1e9, threads, m1 / mn);
 	free(a); free(b); free(c);
+	for (int huge = 0; huge < 2; ++huge) {
+		latency(threads, 1, huge);
+		latency(threads, 4, huge);
+	}
 	return 0;
 }
 C

@@ -223,6 +223,7 @@ def plot_scaling(scaling, path):
     fig.savefig(path, dpi=120)
 
 
-main()
-sys.stdout.flush()
-os._exit(0)   # as the other benchmarks: no wait for YADE's own shutdown
+if __name__ == "__main__":   # (benchmarks/omp_speedup.py imports run_case)
+    main()
+    sys.stdout.flush()
+    os._exit(0)   # as the other benchmarks: no wait for YADE's own shutdown

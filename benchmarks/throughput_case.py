@@ -21,6 +21,7 @@ from yade import O
 from yade_geogrid.estimate import rss_bytes
 
 case, args = sys.argv[1], json.loads(sys.argv[2])
+here = os.path.dirname(os.path.abspath(sys.argv[0]))   # under `yade -x`, __file__ is yade's own
 yade_examples = os.path.join(args.get("yade_source", ""), "examples")
 
 
@@ -200,11 +201,21 @@ O.run(warmup, True)
 rss = rss_bytes() - rss0
 O.timingEnabled = True
 before = {id(e): e.execTime for e in O.engines}
-block_s = []
+block_s, probes = [], []
+probe = None
+if args.get("probe"):   # the machine's 1- and 2-thread speed next to every block (see omp_probe.py)
+    sys.path.insert(0, here)
+    from omp_probe import Probe
+    probe = Probe()
 for _ in range(blocks):   # the same work in every run of a case: a fixed number of steps, timed in blocks
+    if probe:
+        probes.append(probe())
     t0 = time.time()
     O.run(steps, True)
     block_s.append(time.time() - t0)
+if probe:
+    probes.append(probe())
+    info["probe_s"] = probes   # [t 1 thread, t 2 threads] before each block and after the last
 O.timingEnabled = False
 # the fastest block: on this shared virtual machine the same block of steps takes up to twice
 # as long from one minute to the next, and a disturbance only ever slows it down
