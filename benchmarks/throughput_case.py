@@ -168,18 +168,15 @@ elif case == "consolidate":
     print("RESULT " + json.dumps(dict(case=case, iter=O.iter, dt=O.dt)), flush=True)
     os._exit(0)
 elif case == "shear-quick":
-    from yade_geogrid import micromechanics as mm, shearbox as sb
+    from yade_geogrid import campaign, shearbox as sb, subballast
+    with open(os.path.join(args["sample"], "state.json")) as fh:
+        preset = subballast.preset(json.load(fh)["case"]["preset"])
     box = sb.load_scene(args["scene"])
     servo = [e for e in O.engines if e.__class__.__name__ == "NormalStressServo"][0]
-    v = sb.quasi_static_velocity(args["density_kg_m3"], servo.targetStress)
-    # the engines of the campaign's shear: its servo settings, the fabric recorder, undamped
-    sb.servo_for_packed_sample(servo, 400, max_velocity_m_s=max(servo.maxVelocity, v),
-                               integral_window=sb.SHEAR_INTEGRAL_WINDOW)
-    from yade_geogrid import bonds
-    bonds.labelled("newton").damping = 0.0
-    bonds.insert_before_integrator(mm.fabric_recorder(os.path.join(tempfile.mkdtemp(), "fabric.csv"),
-                                                      max(1, int(1e-3 / (v * O.dt))),
-                                                      strain=(box.moving[0], box.geometry.length_m)))
+    v = sb.quasi_static_velocity(args["density_kg_m3"], servo.targetStress, preset.shear_inertial_number)
+    # the engines of the campaign's shear (campaign.run_shear -> shearbox.shear)
+    sb.shear_engines(servo, v, damping=preset.shear_damping)
+    campaign.add_fabric_recorder(box, os.path.join(tempfile.mkdtemp(), "fabric.csv"), v)
     sb.set_shear_velocity(box, v)
     O.interactions.clear()   # both stacks start from the positions alone
     if args["stack"] == "yade":

@@ -156,6 +156,21 @@ def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True
     return box, servo
 
 
+def add_fabric_recorder(box, csv_path, velocity_m_s):
+    """The shear test's fabric recorder (micromechanics.fabric_recorder: one row per mm of
+    shear at `velocity_m_s` [m/s], shear strain from the moving half's travel over the box
+    length) to `csv_path`, before the integrator; none is added when the scene has one
+    labelled "fabric" already (a test resumed from its checkpoint)."""
+    from yade import O
+    from . import bonds, micromechanics as mm
+    if not velocity_m_s > 0:
+        raise ValueError(f"shear velocity = {velocity_m_s} m/s is invalid: expected > 0")
+    if any(getattr(e, "label", "") == "fabric" for e in O.engines):
+        return
+    steps_per_mm = max(1, int(1e-3 / (velocity_m_s * O.dt)))
+    bonds.insert_before_integrator(mm.fabric_recorder(csv_path, steps_per_mm, strain=(box.moving[0], box.geometry.length_m)))
+
+
 def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=True, stop_after_m=None):
     """Run (or resume) the test of `case` in out_dir (see the module doc). preset: a
     subballast.SamplePreset overriding case.preset (tests); geometry: a BoxGeometry.
@@ -207,10 +222,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
         if not os.path.exists(ref_path):
             mm.grid_reference(state["grid_ids"]).save(ref_path)
         grid_ref = mm.GridReference.load(ref_path)
-    if not any(getattr(e, "label", "") == "fabric" for e in O.engines):
-        steps_per_mm = max(1, int(1e-3 / (v * O.dt)))
-        bonds.insert_before_integrator(mm.fabric_recorder(os.path.join(out_dir, "fabric.csv"), steps_per_mm,
-                                                          strain=(box.moving[0], box.geometry.length_m)))
+    add_fabric_recorder(box, os.path.join(out_dir, "fabric.csv"), v)
     done = state.setdefault("snapshots", [])
     while True:
         dh = rec.displacement_m()

@@ -458,6 +458,26 @@ class ShearRun:
     inertial_number: float
 
 
+def shear_engines(servo, velocity_m_s: float, integral_steps: float = 400, damping=None):
+    """The engines' settings for shearing at `velocity_m_s` [m/s]: the servo with
+    servo_for_packed_sample() settings over `integral_steps` steps, its integral window
+    widened to SHEAR_INTEGRAL_WINDOW x the target and its plate free to rise up to the shear
+    velocity; NewtonIntegrator's local damping set to `damping` (None: left as it is).
+    shear() applies them; so does anything that times steps of a shear test (benchmarks)."""
+    if not velocity_m_s > 0:
+        raise ValueError(f"shear velocity = {velocity_m_s} m/s is invalid: expected > 0")
+    if damping is not None and not 0 <= damping < 1:
+        raise ValueError(f"shear damping = {damping} is invalid: expected 0 <= damping < 1")
+    from . import bonds
+    # the plate must be free to rise as fast as the sample dilates, up to the shear velocity
+    # itself (a dilatancy angle below 45 degrees): a slower cap turns shearing into
+    # constant-volume loading, and the normal stress climbs without bound
+    servo_for_packed_sample(servo, integral_steps, max_velocity_m_s=max(servo.maxVelocity, velocity_m_s),
+                            integral_window=SHEAR_INTEGRAL_WINDOW)
+    if damping is not None:
+        bonds.labelled("newton").damping = damping
+
+
 def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path: str, d50_m: float,
           density_kg_m3: float, record_every_m: float = 1e-3, check_every: int = 20, integral_steps: float = 400,
           progress=True, recorder=None, inertial_limit=INERTIAL_NUMBER_LIMIT, total_m=None, damping=None,
@@ -466,8 +486,8 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     recording every `record_every_m` (see ShearRecorder) to `csv_path`. Reports the inertial
     number (see inertial_number) and warns when it exceeds inertial_limit (1e-3: not quasi-static).
 
-    While shearing, the servo runs with servo_for_packed_sample() settings, among them an
-    integral part over `integral_steps` steps (see NormalStressServo.integralSteps): the
+    While shearing, the servo runs with servo_for_packed_sample() settings (see
+    shear_engines), among them an integral part over `integral_steps` steps (see NormalStressServo.integralSteps): the
     sample contracts and dilates at a rate set by the shear velocity, and the proportional
     servo alone would lag by that rate over its gain; the integral window is widened to
     SHEAR_INTEGRAL_WINDOW x the target so that the integral part removes lags larger than the
@@ -500,13 +520,7 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     if inum > inertial_limit:
         msg += f"  WARNING: I > {inertial_limit:g}, the test is not quasi-static"
     print(msg, flush=True)
-    # the plate must be free to rise as fast as the sample dilates, up to the shear velocity
-    # itself (a dilatancy angle below 45 degrees): a slower cap turns shearing into
-    # constant-volume loading, and the normal stress climbs without bound
-    servo_for_packed_sample(servo, integral_steps, max_velocity_m_s=max(servo.maxVelocity, velocity_m_s),
-                            integral_window=SHEAR_INTEGRAL_WINDOW)
-    if damping is not None:
-        bonds.labelled("newton").damping = damping
+    shear_engines(servo, velocity_m_s, integral_steps, damping)
     if recorder is None:
         rec = ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=servo.targetStress,
                             every_m=record_every_m)

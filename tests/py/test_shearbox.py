@@ -334,3 +334,18 @@ def test_bad_shear_arguments_are_refused_before_any_step(consolidated, tmp_path,
                  density_kg_m3=PARAMS.density_kg_m3, progress=False, damping=kwargs.get("damping"),
                  ramp_m=kwargs.get("ramp_m", 0.0))
     assert O.iter == it and not (tmp_path / "s.csv").exists()
+
+
+def test_shear_engines_set_servo_and_damping_and_refuse_bad_values(consolidated):
+    box, servo = load(consolidated[0])
+    newton = bonds.labelled("newton")
+    before = (servo.maxVelocity, newton.damping)
+    assert before == (0.5, 0.2)   # the fixture's
+    for kwargs, msg in ((dict(velocity_m_s=-0.01), "shear velocity = -0.01 m/s"),
+                        (dict(velocity_m_s=0.01, damping=1.0), "shear damping = 1.0")):
+        with pytest.raises(ValueError, match=msg):
+            sb.shear_engines(servo, **kwargs)
+        assert (servo.maxVelocity, newton.damping) == before
+    # the plate free to rise up to the shear velocity, and the damping asked for
+    sb.shear_engines(servo, 2.0, damping=0.0)
+    assert (servo.maxVelocity, newton.damping) == (2.0, 0.0)
