@@ -17,114 +17,37 @@ n=${1:-2}
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 cat > "$dir/ceiling.c" <<'C'
-#include <omp.h>
+#include "omp_kernels.c"
 #include <stdio.h>
-#include <stdlib.h>
-#include <sys/mman.h>
-
-static double compute(long iters)
-{
-	double sum = 0;
-#pragma omp parallel for reduction(+ : sum) schedule(static)
-	for (long t = 0; t < 64; ++t) {
-		double x = 1.0 + 1e-9 * t, y = 0;
-		for (long k = 0; k < iters; ++k) { x = x * 1.0000001 + 1e-9; y += x; }
-		sum += y;
-	}
-	return sum;
-}
-
-/* eight independent chains: limited by the core's arithmetic units, not by the latency of
-   one chain, so two threads on the two hardware threads of one core would not gain 2 */
-static double compute_wide(long iters)
-{
-	double sum = 0;
-#pragma omp parallel for reduction(+ : sum) schedule(static)
-	for (long t = 0; t < 64; ++t) {
-		double x[8], y[8];
-		for (int j = 0; j < 8; ++j) { x[j] = 1.0 + 1e-9 * (t + j); y[j] = 0; }
-		for (long k = 0; k < iters; ++k)
-			for (int j = 0; j < 8; ++j) { x[j] = x[j] * 1.0000001 + 1e-9; y[j] += x[j]; }
-		for (int j = 0; j < 8; ++j) sum += y[j];
-	}
-	return sum;
-}
-
-static void triad(double* a, const double* b, const double* c, long n)
-{
-#pragma omp parallel for schedule(static)
-	for (long i = 0; i < n; ++i) a[i] = b[i] + 3.0 * c[i];
-}
-
-/* a random single cycle over nodes one cache line apart (Sattolo's shuffle), so that every
-   load depends on the previous one and misses the caches */
-typedef struct { long next; long pad[7]; } node;
-static node* make_cycle(long nodes, int huge)
-{
-	node* v = aligned_alloc(2L << 20, nodes * sizeof(node));
-	/* transparent huge pages (2 MB) for this array only, when asked: the kernel here gives
-	   them on request (madvise) */
-	if (huge) madvise(v, nodes * sizeof(node), MADV_HUGEPAGE);
-	else madvise(v, nodes * sizeof(node), MADV_NOHUGEPAGE);
-	long* perm = malloc(nodes * sizeof(long));
-	for (long i = 0; i < nodes; ++i) perm[i] = i;
-	unsigned long long s = 88172645463325252ULL;
-	for (long i = nodes - 1; i > 0; --i) {
-		s ^= s << 13; s ^= s >> 7; s ^= s << 17;
-		long j = (long)(s % (unsigned long long)i), t = perm[i];
-		perm[i] = perm[j]; perm[j] = t;
-	}
-	for (long i = 0; i < nodes; ++i) v[perm[i]].next = perm[(i + 1) % nodes];
-	free(perm);
-	return v;
-}
-
-/* each thread walks `chains` independent chains, `steps` loads each; returns the seconds */
-static double chase(const node* v, long nodes, int threads, int chains, long steps)
-{
-	omp_set_num_threads(threads);
-	long   sink = 0;
-	double t0   = omp_get_wtime();
-#pragma omp parallel num_threads(threads) reduction(+ : sink)
-	{
-		long p[4];
-		int  tid = omp_get_thread_num();
-		for (int j = 0; j < chains; ++j) p[j] = ((long)(tid * chains + j) * (nodes / 16)) % nodes;
-		for (long k = 0; k < steps; ++k)
-			for (int j = 0; j < chains; ++j) p[j] = v[p[j]].next;
-		for (int j = 0; j < chains; ++j) sink += p[j];
-	}
-	double t = omp_get_wtime() - t0;
-	if (sink == -1) printf("%ld\n", sink);
-	return t;
-}
 
 /* best of 5: nanoseconds per load and speed-up of `threads` threads (each with its own
    chains, so the work grows with the threads) over one */
 static void latency(int threads, int chains, int huge)
 {
-	const long nodes = 4L * 1024 * 1024, steps = 4L * 1000 * 1000;
-	node*      v     = make_cycle(nodes, huge);
+	const long nodes = 4L * 1024 * 1024, loads = 4L * 1000 * 1000; /* 256 MB */
+	long*      next  = make_cycle(nodes, huge);
 	double     t1 = 1e30, tn = 1e30;
+	long       sink = 0;
+	if (!next) { fprintf(stderr, "omp_ceiling: out of memory for the chase\n"); exit(1); }
 	for (int r = 0; r < 5; ++r) {
-		double a = chase(v, nodes, 1, chains, steps), b = chase(v, nodes, threads, chains, steps);
+		double a = chase(next, nodes, 1, chains, loads, &sink), b = chase(next, nodes, threads, chains, loads, &sink);
 		if (a < t1) t1 = a;
 		if (b < tn) tn = b;
 	}
-	printf("latency-bound chase, %d chain(s) per thread, %s pages: %.1f ns per load at 1 thread, %.1f at %d: speed-up %.2f\n", chains, huge ? "2 MB" : "4 kB",
-	       t1 / (steps * chains) * 1e9, tn / (steps * chains) * 1e9, threads, threads * t1 / tn);
-	free(v);
+	printf("latency-bound chase, %d chain(s) per thread, %s pages: %.1f ns per load at 1 thread, %.1f at %d: speed-up %.2f\n",
+	       chains, huge ? "2 MB" : "4 kB", t1 / (loads * chains) * 1e9, tn / (loads * chains) * 1e9, threads, threads * t1 / tn);
+	if (sink == -1) printf("%ld\n", sink);
+	free(next);
 }
 
 static double best(int which, int threads, double* a, double* b, double* c, long n)
 {
-	omp_set_num_threads(threads);
 	double t_best = 1e30, sink = 0;
 	for (int r = 0; r < 5; ++r) {
 		double t0 = omp_get_wtime();
-		if (which == 0) sink += compute(2000000);
-		else if (which == 2) sink += compute_wide(500000);
-		else triad(a, b, c, n);
+		if (which == 0) sink += compute_chain(2000000, threads);
+		else if (which == 2) sink += compute_wide(500000, threads);
+		else triad(a, b, c, n, threads);
 		double t = omp_get_wtime() - t0;
 		if (t < t_best) t_best = t;
 	}
@@ -155,5 +78,5 @@ int main(int argc, char** argv)
 	return 0;
 }
 C
-gcc -O2 -fopenmp -o "$dir/ceiling" "$dir/ceiling.c"
+gcc -O2 -fopenmp -I"$(dirname "${BASH_SOURCE[0]}")" -o "$dir/ceiling" "$dir/ceiling.c"
 "$dir/ceiling" "$n"

@@ -26,7 +26,7 @@ import sys
 
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, here)
-from throughput import run_case  # noqa: E402
+from throughput import check_args, run_case  # noqa: E402
 
 FULL_CORES = 1.8     # probe speed-up at or above which the two CPUs counted as two full cores
 ONE_CORE_SLACK = 1.1  # a 1-thread block counts as clean when the probe's 1-thread time is within this of its best
@@ -87,12 +87,7 @@ def main():
     ap.add_argument("--blocks", type=int, default=4, help="timed blocks per run (default 4)")
     ap.add_argument("--out", default=os.path.join(here, "results", "omp_speedup"))
     a = ap.parse_args()
-    for f in ("prepared.yade.gz", "state.json"):
-        if not os.path.exists(os.path.join(a.sample, f)):
-            sys.exit(f"--sample {a.sample}: {f} not found: expected a shear run's output directory")
-    for k in ("rounds", "steps", "blocks"):
-        if getattr(a, k) < 1:
-            sys.exit(f"--{k} {getattr(a, k)} is invalid: expected an integer >= 1")
+    check_args(a, ("rounds", "steps", "blocks"))
     os.makedirs(a.out, exist_ok=True)
     with open(os.path.join(a.sample, "state.json")) as fh:
         density = json.load(fh)["density_kg_m3"]

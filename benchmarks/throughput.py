@@ -75,6 +75,17 @@ def run_case(case, args, threads):
     return r
 
 
+def check_args(a, counts):
+    """Exit with a message naming the value unless --sample is a shear run's directory and
+    every option in `counts` is an integer >= 1."""
+    for f in ("prepared.yade.gz", "state.json"):
+        if not os.path.exists(os.path.join(a.sample, f)):
+            sys.exit(f"--sample {a.sample}: {f} not found: expected a shear run's output directory")
+    for k in counts:
+        if getattr(a, k) < 1:
+            sys.exit(f"--{k} {getattr(a, k)} is invalid: expected an integer >= 1")
+
+
 def shares_text(r, top=4):
     s = sorted(r["engine_shares"].items(), key=lambda kv: -kv[1])[:top]
     return ", ".join(f"{k} {v:.0%}" for k, v in s)
@@ -92,12 +103,7 @@ def main():
     ap.add_argument("--radii-mm", default="8,5.5,4", help="sphere radii of the scaling series [mm] (default 8,5.5,4)")
     ap.add_argument("--out", default=os.path.join(here, "results", "throughput"))
     a = ap.parse_args()
-    for f in ("prepared.yade.gz", "state.json"):
-        if not os.path.exists(os.path.join(a.sample, f)):
-            sys.exit(f"--sample {a.sample}: {f} not found: expected a shear run's output directory")
-    for k in ("steps", "blocks", "rounds"):
-        if getattr(a, k) < 1:
-            sys.exit(f"--{k} {getattr(a, k)} is invalid: expected an integer >= 1")
+    check_args(a, ("steps", "blocks", "rounds"))
     threads = [int(t) for t in a.threads.split(",")]
     radii = [float(r) * 1e-3 for r in a.radii_mm.split(",")]
     env = yade_env()
