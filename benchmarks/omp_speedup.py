@@ -9,9 +9,10 @@ Run:  python3 benchmarks/omp_speedup.py --sample DIR [--rounds 6] [--steps 300] 
 The sample is consolidated to 6.7 kPa once; then, in rounds that alternate the order (1 then
 2 threads, 2 then 1), the shear test with this package's stack runs in a YADE process of its
 own (throughput_case.py shear-quick) for `blocks` timed blocks of `steps` steps, and before
-each block and after the last, a compute-bound probe (omp_probe.py) times the same work on
-1 thread and on 2, and the memory latency on 1 and on 2. On this virtual machine the speed of the two virtual CPUs changes from
-minute to minute with what the host runs beside them; the probe tells, for every block,
+each block and after the last, a probe (omp_probe.py) times the same compute-bound work on
+1 thread and on 2 and the memory latency on 1 and on 2. On this virtual machine the speed
+of the two virtual CPUs changes from minute to minute with what the host runs beside them;
+the probe tells, for every block,
 whether the two CPUs gave two full cores at that moment (the probe's 2-thread speed-up) and
 how fast one of them was (its 1-thread time). The report gives the speed-up over all blocks
 and over the blocks run with two full cores (probe speed-up >= 1.8 before and after a

@@ -212,7 +212,7 @@ for _ in range(blocks):   # the same work in every run of a case: a fixed number
     block_s.append(time.time() - t0)
 if probe:
     probes.append(probe())
-    info["probe_s"] = probes   # [t 1 thread, t 2 threads] before each block and after the last
+    info["probe_s"] = probes   # before each block and after the last: see Probe.__call__
 O.timingEnabled = False
 # the fastest block: on this shared virtual machine the same block of steps takes up to twice
 # as long from one minute to the next, and a disturbance only ever slows it down

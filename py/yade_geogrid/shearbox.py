@@ -506,21 +506,17 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     from the recorder's start, so a resumed test goes on where it was) its velocity is
     velocity_m_s * sqrt(displacement / ramp_m), at least 2 % of it - constant acceleration
     from rest - instead of a jump. 0 (default): the full velocity from the first step."""
-    if not velocity_m_s > 0:
-        raise ValueError(f"shear velocity = {velocity_m_s} m/s is invalid: expected > 0")
     if not distance_m > 0:
         raise ValueError(f"shear distance = {distance_m} m is invalid: expected > 0")
-    if damping is not None and not 0 <= damping < 1:
-        raise ValueError(f"shear damping = {damping} is invalid: expected 0 <= damping < 1")
     if not ramp_m >= 0:
         raise ValueError(f"shear start ramp = {ramp_m} m is invalid: expected >= 0 m")
+    shear_engines(servo, velocity_m_s, integral_steps, damping)   # (checks the velocity and the damping)
     from . import bonds
     inum = inertial_number(velocity_m_s, d50_m, density_kg_m3, servo.targetStress)
     msg = f"shear: v = {velocity_m_s:g} m/s, inertial number I = {inum:.2e}"
     if inum > inertial_limit:
         msg += f"  WARNING: I > {inertial_limit:g}, the test is not quasi-static"
     print(msg, flush=True)
-    shear_engines(servo, velocity_m_s, integral_steps, damping)
     if recorder is None:
         rec = ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=servo.targetStress,
                             every_m=record_every_m)
