@@ -38,7 +38,9 @@ SNAPSHOT_STRAINS = (0.0, 0.05, 0.10)
 @dataclass(frozen=True)
 class ShearCase:
     """What one test is. velocity_m_s None: the velocity that keeps the inertial number at
-    1e-3 (shearbox.inertial_number with a band of 10 d50)."""
+    1e-3 (shearbox.inertial_number with a band of 10 d50). servo_integral_steps: the
+    servo's integral part during the shear over that many steps (shearbox.shear's
+    integral_steps, NormalStressServo.integralSteps; >= 0, 0 none; default 400)."""
     grid: str = "TG3"
     normal_stress_Pa: float = 6.7e3
     preset: str = "quick"
@@ -47,6 +49,7 @@ class ShearCase:
     distance_m: float = 0.030
     velocity_m_s: Optional[float] = None
     checkpoint_mm: float = 5.0
+    servo_integral_steps: float = 400
 
     def __post_init__(self):
         if self.grid not in GRID_CHOICES:
@@ -62,6 +65,9 @@ class ShearCase:
                 raise ValueError(f"ShearCase.{k} = {getattr(self, k)} is invalid: expected a value > 0")
         if self.velocity_m_s is not None and not self.velocity_m_s > 0:
             raise ValueError(f"velocity = {self.velocity_m_s} m/s is invalid: expected > 0")
+        if not self.servo_integral_steps >= 0:
+            raise ValueError(f"servo_integral_steps = {self.servo_integral_steps} is invalid: expected >= 0 steps "
+                             "(0: no integral part)")
 
 
 def _state(out_dir):
@@ -183,6 +189,9 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
     if case.friction is not None:
         p = replace(p, params=p.params.replace(friction=case.friction))
     state = _state(out_dir)
+    if state:
+        # a run saved before a field existed ran with that field's default
+        state["case"] = {**asdict(ShearCase()), **state.get("case", {})}
     if state and state.get("case") != asdict(case):
         raise ValueError(f"{out_dir} holds a run of another case ({state.get('case')}): expected {asdict(case)}; "
                          "use another directory")
@@ -240,7 +249,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
                 target = eps * box.geometry.length_m
         run = sb.shear(box, servo, v, target, csv_path, state["d50_m"], state["density_kg_m3"], progress=progress,
                        recorder=rec, inertial_limit=max(sb.INERTIAL_NUMBER_LIMIT, 1.01 * p.shear_inertial_number),
-                       total_m=case.distance_m, damping=p.shear_damping)
+                       total_m=case.distance_m, damping=p.shear_damping, integral_steps=case.servo_integral_steps)
         state["inertial_number"] = run.inertial_number
         sb.save_scene(box, os.path.join(out_dir, "checkpoint.yade.gz"))
         state.update(checkpoint=True, recorder=rec.state())

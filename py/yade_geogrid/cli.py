@@ -93,7 +93,8 @@ def cmd_calibrate(a):
 def cmd_shear(a):
     from . import campaign
     case = campaign.ShearCase(grid=a.grid, normal_stress_Pa=a.normal_stress, preset=a.preset, seed=a.seed,
-                              friction=a.friction, distance_m=a.distance / 1e3, velocity_m_s=a.velocity)
+                              friction=a.friction, distance_m=a.distance / 1e3, velocity_m_s=a.velocity,
+                              servo_integral_steps=a.servo_integral_steps)
     summary = campaign.run_shear(case, _out_dir(a.out))
     print(json.dumps({k: summary[k] for k in ("peak_stress_ratio", "shear_strain_at_peak", "normal_strain_at_10pct",
                                               "max_inertial_number", "n_clumps", "n_grid_spheres", "seconds")}, indent=1))
@@ -162,6 +163,13 @@ def _positive_float(s):
     return v
 
 
+def _non_negative_float(s):
+    v = float(s)
+    if not v >= 0:
+        raise argparse.ArgumentTypeError(f"{s} is invalid: expected a number >= 0")
+    return v
+
+
 def parser():
     ap = argparse.ArgumentParser(prog="scripts/geogrid", description=__doc__)
     sub = ap.add_subparsers(dest="command", required=True)
@@ -202,6 +210,9 @@ def parser():
     h.add_argument("--distance", type=_positive_float, default=30.0, help="shear displacement [mm] (default 30)")
     h.add_argument("--velocity", type=_positive_float, default=None,
                    help="shear velocity [m/s] (default: the preset's inertial number, 1e-3)")
+    h.add_argument("--servo-integral-steps", type=_non_negative_float, default=400.0,
+                   help="the normal-stress servo's integral part during the shear, over this many steps "
+                        "(NormalStressServo.integralSteps; 0: none; default 400)")
     h.add_argument("--out", required=True, help="output directory (created if needed; a run there is resumed)")
     h.set_defaults(fn=cmd_shear)
     c = sub.add_parser("campaign", help="the paper's cases x seeds through yade-batch (resumable), then the report")

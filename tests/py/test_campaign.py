@@ -11,7 +11,7 @@ from yade_geogrid import campaign, shearbox as sb
 from test_subballast import SMALL, SMALL_BOX
 
 CASE = campaign.ShearCase(grid="TG3", normal_stress_Pa=6.7e3, preset="quick", seed=2, distance_m=0.002,
-                          velocity_m_s=0.2, checkpoint_mm=1.0)
+                          velocity_m_s=0.2, checkpoint_mm=1.0, servo_integral_steps=100)
 
 
 @pytest.fixture(scope="module")
@@ -108,6 +108,24 @@ def test_another_case_in_the_same_directory_is_refused(tiny_run):
                            progress=False)
 
 
+def test_the_servo_integral_window_reaches_the_shear_and_old_runs_read_as_the_default(tiny_run, tmp_path):
+    from yade import O
+    out = tiny_run[1]
+    sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
+    servo = [e for e in O.engines if e.__class__.__name__ == "NormalStressServo"][0]
+    assert servo.integralSteps == CASE.servo_integral_steps == 100
+    # a state saved before the field existed is read with its default (400), so it is not
+    # taken for this case's run (100): refused before any step
+    with open(os.path.join(out, "state.json")) as fh:
+        state = json.load(fh)
+    del state["case"]["servo_integral_steps"]
+    old = tmp_path / "old"
+    old.mkdir()
+    (old / "state.json").write_text(json.dumps(state))
+    with pytest.raises(ValueError, match="'servo_integral_steps': 400"):
+        campaign.run_shear(CASE, str(old), preset=SMALL, geometry=SMALL_BOX, progress=False)
+
+
 def test_paper_cases_and_their_batch_table(tmp_path):
     cases = campaign.paper_cases("quick", 3)
     assert len(cases) == 30 and len({c.name for c in cases}) == 30
@@ -139,3 +157,5 @@ def test_bad_cases_are_refused():
         campaign.ShearCase(normal_stress_Pa=-6700)
     with pytest.raises(ValueError, match="'huge'"):
         campaign.ShearCase(preset="huge")
+    with pytest.raises(ValueError, match="servo_integral_steps = -25"):
+        campaign.ShearCase(servo_integral_steps=-25)
