@@ -108,4 +108,5 @@ def main(argv):
                            title="quasi-static check")
 
 
-main(sys.argv)
+if __name__ == "__main__":
+    main(sys.argv)
