@@ -16,7 +16,7 @@ import sys
 
 import numpy as np
 
-from yade_geogrid import plots, shearbox as sb, subballast
+from yade_geogrid import campaign, plots, shearbox as sb
 
 CRITERION = 0.03     # relative difference allowed in peak tau/sigma_n and in eps_n at 10 %
 EPS_10 = 0.10
@@ -25,8 +25,9 @@ ROW_TOL = 1e-5       # strain: a row lands up to one check interval (20 steps, <
 
 def load(d):
     path = os.path.join(d, "results.csv")
-    if not os.path.exists(path):
-        sys.exit(f"quasi_static_check.py: {path} not found: expected a shear run's output directory")
+    for f in (path, os.path.join(d, "state.json")):
+        if not os.path.exists(f):
+            sys.exit(f"quasi_static_check.py: {f} not found: expected a shear run's output directory")
     with open(os.path.join(d, "state.json")) as fh:
         state = json.load(fh)
     rows = sb.read_record(path)
@@ -40,10 +41,8 @@ def load(d):
 
 
 def velocity(run):
-    """The run's shear velocity [m/s]: its case's, else the one of its preset's inertial number."""
-    case = run["state"]["case"]
-    return case["velocity_m_s"] or sb.quasi_static_velocity(run["state"]["density_kg_m3"], case["normal_stress_Pa"],
-                                                            subballast.preset(case["preset"]).shear_inertial_number)
+    """The run's shear velocity [m/s] (its case's, else its preset's inertial number's)."""
+    return campaign.shear_velocity(campaign.ShearCase(**run["state"]["case"]), run["state"]["density_kg_m3"])
 
 
 def figures(run, upto_strain):
@@ -52,7 +51,7 @@ def figures(run, upto_strain):
     es = [r["shear_strain"] for r in rows]
     en = [r["normal_strain"] for r in rows]
     return dict(peak=rows[k]["stress_ratio"], strain_at_peak=rows[k]["shear_strain"],
-                en_end=float(np.interp(upto_strain, es, en)), end_strain=upto_strain,
+                en_end=float(np.interp(upto_strain, es, en)),
                 steps=int(rows[-1]["iteration"] - rows[0]["iteration"]),
                 sigma_n=(min(r["normal_stress_kPa"] for r in rows[1:]), max(r["normal_stress_kPa"] for r in rows[1:])))
 
@@ -62,7 +61,7 @@ def main(argv):
         sys.exit(__doc__)
     ref, fast = load(argv[1]), load(argv[2])
     out = argv[3] if len(argv) > 3 else None
-    for k in ("preset", "seed", "grid", "normal_stress_Pa", "servo_integral_steps"):
+    for k in ("preset", "seed", "grid", "normal_stress_Pa", "friction", "servo_integral_steps"):
         a, b = ref["state"]["case"].get(k), fast["state"]["case"].get(k)
         if a != b:
             sys.exit(f"quasi_static_check.py: the runs differ in {k} ({a!r} against {b!r}): expected two rates of "

@@ -177,6 +177,16 @@ def add_fabric_recorder(box, csv_path, velocity_m_s):
     bonds.insert_before_integrator(mm.fabric_recorder(csv_path, steps_per_mm, strain=(box.moving[0], box.geometry.length_m)))
 
 
+def shear_velocity(case: ShearCase, density_kg_m3, preset=None):
+    """The shear velocity [m/s] of `case`: its velocity_m_s, else the one that gives the
+    preset's inertial number (preset: a SamplePreset, default case.preset's)."""
+    from . import shearbox as sb
+    if case.velocity_m_s:
+        return case.velocity_m_s
+    p = preset or subballast.preset(case.preset)
+    return sb.quasi_static_velocity(density_kg_m3, case.normal_stress_Pa, p.shear_inertial_number)
+
+
 def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=True, stop_after_m=None):
     """Run (or resume) the test of `case` in out_dir (see the module doc). preset: a
     subballast.SamplePreset overriding case.preset (tests); geometry: a BoxGeometry.
@@ -223,8 +233,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
                 os.remove(os.path.join(out_dir, name))
         state["snapshots"] = []
         rec = sb.ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=case.normal_stress_Pa)
-    v = case.velocity_m_s or sb.quasi_static_velocity(state["density_kg_m3"], case.normal_stress_Pa,
-                                                      p.shear_inertial_number)
+    v = shear_velocity(case, state["density_kg_m3"], p)
     grid_ref = None
     if state["grid_ids"]:
         ref_path = os.path.join(out_dir, "grid_reference.npz")

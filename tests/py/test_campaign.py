@@ -150,6 +150,15 @@ def test_paper_cases_and_their_batch_table(tmp_path):
         campaign.paper_cases("quick", 0)
 
 
+def test_shear_velocity_is_the_cases_or_the_presets_inertial_numbers():
+    assert campaign.shear_velocity(campaign.ShearCase(velocity_m_s=0.2), 2350.0) == 0.2
+    i = campaign.subballast.preset("quick").shear_inertial_number
+    v = campaign.shear_velocity(campaign.ShearCase(), 2350.0)
+    assert sb.inertial_number(v, 0.02, 2350.0, 6.7e3) == pytest.approx(i, rel=1e-12)   # any d50: band of 10 d50
+    assert campaign.shear_velocity(campaign.ShearCase(), 2350.0, preset=SMALL) == pytest.approx(
+        sb.quasi_static_velocity(2350.0, 6.7e3, SMALL.shear_inertial_number), rel=1e-12)
+
+
 def test_bad_cases_are_refused():
     with pytest.raises(ValueError, match="'BG9'"):
         campaign.ShearCase(grid="BG9")
