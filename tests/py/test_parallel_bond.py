@@ -97,6 +97,19 @@ def test_linear_part_adds_when_overlapping():
     assert i.phys.normalForce[0] == pytest.approx(lin + P.pb_kn_Pa_m * A * d, rel=1e-6)
 
 
+def test_scaling_the_contact_stiffness_keeps_the_bond_part():
+    # subballast.scale_contact_stiffness (sample preparation's soft contacts) scales the
+    # linear part of every contact and every material, never the bond's.
+    from yade_geogrid import subballast
+    a, b, i = bonded_pair()
+    kn_bond, ks_bond = P.pb_kn_Pa_m * A, P.pb_ks_Pa_m * A
+    subballast.scale_contact_stiffness(0.25)
+    assert i.phys.linearKn == pytest.approx(0.25 * P.kn_N_m / 2, rel=1e-12)
+    assert i.phys.kn == pytest.approx(0.25 * P.kn_N_m / 2 + kn_bond, rel=1e-12)
+    assert i.phys.ks == pytest.approx(0.25 * P.ks_N_m / 2 + ks_bond, rel=1e-12)
+    assert O.bodies[a].material.kn == pytest.approx(0.25 * P.kn_N_m, rel=1e-15)
+
+
 def test_pair_bonded_while_overlapping_starts_stress_free():
     """Grid spheres overlap by design: bonded, they are at rest without load, and pulled apart
     (while still overlapping) only the bond resists."""
