@@ -94,7 +94,7 @@ def cmd_shear(a):
     from . import campaign
     case = campaign.ShearCase(grid=a.grid, normal_stress_Pa=a.normal_stress, preset=a.preset, seed=a.seed,
                               friction=a.friction, distance_m=a.distance / 1e3, velocity_m_s=a.velocity,
-                              servo_integral_steps=a.servo_integral_steps)
+                              servo_integral_steps=a.servo_integral_steps, checkpoint_mm=a.checkpoint_mm)
     summary = campaign.run_shear(case, _out_dir(a.out))
     print(json.dumps({k: summary[k] for k in ("peak_stress_ratio", "shear_strain_at_peak", "normal_strain_at_10pct",
                                               "max_inertial_number", "n_clumps", "n_grid_spheres", "seconds")}, indent=1))
@@ -213,6 +213,9 @@ def parser():
     h.add_argument("--servo-integral-steps", type=_non_negative_float, default=400.0,
                    help="the normal-stress servo's integral part during the shear, over this many steps "
                         "(NormalStressServo.integralSteps; 0: none; default 400)")
+    h.add_argument("--checkpoint-mm", type=_positive_float, default=5.0,
+                   help="save the scene every this many mm of shear [mm] (what an interrupted run resumes from; "
+                        "part of the case, so a run is resumed with its own value; default 5)")
     h.add_argument("--out", required=True, help="output directory (created if needed; a run there is resumed)")
     h.set_defaults(fn=cmd_shear)
     c = sub.add_parser("campaign", help="the paper's cases x seeds through yade-batch (resumable), then the report")

@@ -71,6 +71,24 @@ def test_shear_refuses_a_tensile_normal_stress(tmp_path, capsys):
     assert "-6700" in capsys.readouterr().err
 
 
+def test_shear_passes_its_options_to_the_case(tmp_path, capsys, monkeypatch):
+    from yade_geogrid import campaign
+    seen = {}
+
+    def record(case, out_dir):
+        seen["case"] = case
+        raise RuntimeError("stopped before any step")
+    monkeypatch.setattr(campaign, "run_shear", record)
+    cli.main(["shear", "--grid", "none", "--checkpoint-mm", "1.5", "--servo-integral-steps", "25",
+              "--velocity", "0.01", "--out", str(tmp_path)])
+    c = seen["case"]
+    assert (c.grid, c.checkpoint_mm, c.servo_integral_steps, c.velocity_m_s) == ("none", 1.5, 25.0, 0.01)
+    with pytest.raises(SystemExit):
+        cli.main(["shear", "--checkpoint-mm", "0", "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert "--checkpoint-mm" in err and "0 is invalid: expected a number > 0" in err
+
+
 def test_a_failed_run_is_reported_without_a_traceback(tmp_path, capsys, monkeypatch):
     from yade_geogrid import campaign
 
