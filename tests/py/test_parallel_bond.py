@@ -99,7 +99,9 @@ def test_linear_part_adds_when_overlapping():
 
 def test_scaling_the_contact_stiffness_keeps_the_bond_part():
     # subballast.scale_contact_stiffness (sample preparation's soft contacts) scales the
-    # linear part of every contact and every material, never the bond's.
+    # linear part of every contact and every material, never the bond's. 1e-12 relative:
+    # a few roundings of the stiffnesses (~1e-16 each), against a bond part of ~2 % of kn
+    # whose scaling too would change the scaled kn by ~5 %.
     from yade_geogrid import subballast
     a, b, i = bonded_pair()
     kn_bond, ks_bond = P.pb_kn_Pa_m * A, P.pb_ks_Pa_m * A
