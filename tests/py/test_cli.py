@@ -89,6 +89,17 @@ def test_shear_passes_its_options_to_the_case(tmp_path, capsys, monkeypatch):
     assert "--checkpoint-mm" in err and "0 is invalid: expected a number > 0" in err
 
 
+def test_shear_defaults_are_the_cases_defaults(tmp_path):
+    # the command line states its defaults in its help; they must be ShearCase's own
+    from yade_geogrid import campaign
+    a = cli.parser().parse_args(["shear", "--out", str(tmp_path)])
+    c = campaign.ShearCase()
+    assert (a.grid, a.normal_stress, a.preset, a.seed, a.friction, a.distance / 1e3, a.velocity,
+            a.servo_integral_steps, a.checkpoint_mm) == (
+        c.grid, c.normal_stress_Pa, c.preset, c.seed, c.friction, c.distance_m, c.velocity_m_s,
+        c.servo_integral_steps, c.checkpoint_mm)
+
+
 def test_a_failed_run_is_reported_without_a_traceback(tmp_path, capsys, monkeypatch):
     from yade_geogrid import campaign
 
