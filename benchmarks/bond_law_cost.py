@@ -1,16 +1,22 @@
 """Cost of the parallel-bond law per bonded interaction per step, against YADE's
 Law2_ScGeom6D_CohFrictPhys_CohesionMoment (incremental moments) on the same sheet.
 
-Run:  scripts/yade -n -x benchmarks/bond_law_cost.py [side] [steps] [repeats]
-      (default: a 100 x 100 sheet = 10,000 spheres, 300 steps, 3 repeats; OMP threads as
-      given to YADE with -j)
+Run:  scripts/yade -n -x benchmarks/bond_law_cost.py [side] [steps] [repeats] [scenes]
+      (default: a 100 x 100 sheet = 10,000 spheres, 300 steps, 3 repeats, all three scenes;
+      scenes: a comma-separated subset of ParallelBond,CohesionMoment,ParallelBond/ScGeom that
+      includes CohesionMoment; OMP threads as given to YADE with -j)
 
 Both scenes are the same square lattice of touching 1 mm spheres, bonded to their four
 neighbours, with the same seeded random velocities; only the material, Ip2 and Law2 differ.
 The figure compared is the InteractionLoop time per bonded interaction per step: geometry
-(identical in both scenes), Ip2 call and Law2, i.e. what a user pays per bond. Because the
+(identical in both scenes: Ig2_Sphere_Sphere_ScGeom6D), Ip2 call and Law2. Because the
 geometry cost is shared, the ratio of the laws alone is further from 1 than the printed ratio,
 in the same direction.
+
+A third scene runs the parallel bond with Ig2_Sphere_Sphere_ScGeom, the plainer geometry it
+needs (it reads the normal, contact point and overlap only) and the one this package's engine
+lists use; CohesionMoment cannot run on it. Its ratio to CohesionMoment is what a user pays
+per bond for the whole stack of each law.
 """
 import math
 import random
@@ -18,7 +24,7 @@ import sys
 import time
 
 from yade import O, utils
-from yade.wrapper import (Bo1_Sphere_Aabb, CohFrictMat, ForceResetter, Ig2_Sphere_Sphere_ScGeom6D,
+from yade.wrapper import (Bo1_Sphere_Aabb, CohFrictMat, ForceResetter, Ig2_Sphere_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom6D,
                           InsertionSortCollider, InteractionLoop,
                           Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
                           Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys,
@@ -31,11 +37,12 @@ side = int(sys.argv[1]) if len(sys.argv) > 1 else 100
 steps = int(sys.argv[2]) if len(sys.argv) > 2 else 300
 repeats = int(sys.argv[3]) if len(sys.argv) > 3 else 3
 r = 1e-3
+OWN_GEOMETRY = "ParallelBond/ScGeom"
 
 
 def build(kind):
     O.reset()
-    if kind == "ParallelBond":
+    if kind.startswith("ParallelBond"):
         mat = materials.make_material(materials.GEOGRID)
         ip2 = Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys(setBondsNow=True)
         law = Law2_ScGeom6D_ParallelBondPhys_ParallelBond()
@@ -53,7 +60,9 @@ def build(kind):
         b.state.vel = tuple(rng.uniform(-1e-3, 1e-3) for _ in range(3))
         b.state.angVel = tuple(rng.uniform(-1, 1) for _ in range(3))
     O.engines = [ForceResetter(), InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=1.01)]),
-                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=1.01, updateRotations=False)], [ip2], [law]),
+                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=1.01) if kind == OWN_GEOMETRY else
+                                  Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=1.01, updateRotations=False)],
+                                 [ip2], [law]),
                  NewtonIntegrator(damping=0.0)]
     O.dt = 1e-7
     O.step()
@@ -79,18 +88,31 @@ print(f"bond-law cost: {side}x{side} = {side * side} spheres, {steps} steps, {re
       f"{O.numThreads} OpenMP thread(s)")
 import statistics
 
-times = {"ParallelBond": [], "CohesionMoment": []}
+SCENES = ("ParallelBond", "CohesionMoment", OWN_GEOMETRY)
+chosen = sys.argv[4].split(",") if len(sys.argv) > 4 else list(SCENES)
+if "CohesionMoment" not in chosen or any(k not in SCENES for k in chosen):
+    sys.exit(f"bond_law_cost.py: scenes {sys.argv[4]!r}: expected a comma-separated subset of {','.join(SCENES)} "
+             "that includes CohesionMoment")
+times = {k: [] for k in SCENES if k in chosen}
 for rep in range(repeats):
-    # Alternate which law runs first, so that a drift of the machine's speed does not favour one.
-    for kind in (list(times) if rep % 2 == 0 else list(times)[::-1]):
+    # Rotate which law runs first, so that a drift of the machine's speed does not favour one.
+    order = list(times)[rep % len(times):] + list(times)[:rep % len(times)]
+    for kind in order:
         n, per, wall = measure(kind)
         times[kind].append(per)
-        print(f"  repeat {rep}: {kind:15s} {n} bonds, InteractionLoop {per:7.1f} ns per bond-step, wall {wall:.2f} s")
+        print(f"  repeat {rep}: {kind:19s} {n} bonds, InteractionLoop {per:7.1f} ns per bond-step, wall {wall:.2f} s")
 for stat, f in (("best", min), ("median", statistics.median)):
-    pb, coh = f(times["ParallelBond"]), f(times["CohesionMoment"])
-    print(f"{stat:6s} of {repeats}: ParallelBond {pb:7.1f} ns, CohesionMoment {coh:7.1f} ns per bonded interaction "
-          f"per step; ratio {pb / coh:.3f}  (target <= 1.0)")
-# Each repeat's two runs are back to back, so their ratio shares the machine's state of the moment.
-paired = sorted(p / c for p, c in zip(times["ParallelBond"], times["CohesionMoment"]))
-print(f"paired ratios (per repeat): median {statistics.median(paired):.3f}, "
-      f"quartiles {paired[len(paired) // 4]:.3f} - {paired[(3 * len(paired)) // 4]:.3f}")
+    coh = f(times["CohesionMoment"])
+    if "ParallelBond" in times:
+        pb = f(times["ParallelBond"])
+        print(f"{stat:6s} of {repeats}: ParallelBond {pb:7.1f} ns, CohesionMoment {coh:7.1f} ns per bonded interaction "
+              f"per step; ratio {pb / coh:.3f}  (target <= 1.0)")
+    if OWN_GEOMETRY in times:
+        own = f(times[OWN_GEOMETRY])
+        print(f"{stat:6s} of {repeats}: ParallelBond on ScGeom {own:7.1f} ns; ratio to CohesionMoment on ScGeom6D "
+              f"({coh:7.1f} ns) {own / coh:.3f}")
+# Each repeat's runs are back to back, so their ratio shares the machine's state of the moment.
+for k in [k for k in times if k != "CohesionMoment"]:
+    paired = sorted(p / c for p, c in zip(times[k], times["CohesionMoment"]))
+    print(f"paired ratios {k} / CohesionMoment (per repeat): median {statistics.median(paired):.3f}, "
+          f"quartiles {paired[len(paired) // 4]:.3f} - {paired[(3 * len(paired)) // 4]:.3f}")

@@ -18,7 +18,7 @@ cache=()
 [ "${CACHE:-0}" = 1 ] && cache=(--cache-sim=yes --D1=32768,8,64 --LL=1048576,16,64)
 cat > "$out/run.py" <<PY
 import sys
-sys.argv = ['bond_law_cost.py', '$side', '$steps', '1']
+sys.argv = ['bond_law_cost.py', '$side', '$steps', '1', 'ParallelBond,CohesionMoment']
 exec(open('$here/benchmarks/bond_law_cost.py').read())
 PY
 env PATH=/usr/bin:/bin PYTHONPATH="$here/py:$libdir/py" OMP_NUM_THREADS=1 \

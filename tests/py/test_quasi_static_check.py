@@ -1,6 +1,7 @@
-"""benchmarks/quasi_static_check.py on two synthetic shear records whose peaks and normal
-strains are known: the differences it prints, the criterion's verdict, a reference that has
-not reached 10 %, and runs of two different cases."""
+"""benchmarks/quasi_static_check.py on synthetic shear records whose peaks and normal strains
+are known: the differences it prints, the criterion's verdict on single runs and on groups of
+realisations (pooled spread, Student interval, runs needed), a reference that has not reached
+10 %, and runs of different cases or of mixed rates."""
 import importlib.util
 import json
 import os
@@ -19,12 +20,12 @@ def _load_script():
     return mod
 
 
-def _run_dir(root, name, peak, en_per_mm, steps_per_mm, upto_mm=30, velocity=None, seed=1):
+def _run_dir(root, name, peak, en_per_mm, steps_per_mm, upto_mm=30, velocity=None, seed=1, grid="none"):
     """A run directory: rows every mm (landing 0.002 mm past it, as a recorder does), tau/sigma_n
     rising linearly to `peak` at 3 mm and falling to 0.8 x peak at 30 mm, eps_n = en_per_mm x mm."""
     d = os.path.join(root, name)
     os.makedirs(d)
-    case = dict(grid="none", normal_stress_Pa=6700.0, preset="quick", seed=seed, friction=None, distance_m=0.03,
+    case = dict(grid=grid, normal_stress_Pa=6700.0, preset="quick", seed=seed, friction=None, distance_m=0.03,
                 velocity_m_s=velocity, checkpoint_mm=5.0, servo_integral_steps=25.0)
     with open(os.path.join(d, "state.json"), "w") as fh:
         json.dump(dict(case=case, density_kg_m3=2350.0), fh)
@@ -52,11 +53,14 @@ def test_differences_and_a_met_criterion(check, tmp_path, capsys):
     check.main(["x", ref, fast, out])
     text = capsys.readouterr().out
     # the peaks are the rows at 3.002 mm; eps_n interpolated at eps_s = 10 % (30 mm): -0.06, -0.0612
-    assert "| peak tau/sigma_n | 1.6000 (eps_s 1.00 %) | 1.6320 (eps_s 1.00 %) | +2.00 % |" in text
-    assert "| eps_n at eps_s = 10.00 % | -0.06000 | -0.06120 | +2.00 % |" in text
+    assert f"| {ref} | reference | 1.6000 (1.00 %) | -0.06000 | 6.70 - 6.70 | 600,040 | - |" in text
+    assert f"| {fast} | accelerated | 1.6320 (1.00 %) | -0.06120 | 6.70 - 6.70 | 150,010 | - |" in text
+    # one run per rate: no spread, so no interval and no verdict beyond the point estimates
+    assert "| peak tau/sigma_n | 1.6000 | 1.6320 | +2.00 % | - | - | undecided (one run per rate: no spread) | - |" in text
+    assert "| eps_n at eps_s = 10.00 % | -0.06000 | -0.06120 | +2.00 % | - | - |" in text
     assert "speed-up 4.00 x" in text
     assert "shear velocity: reference 0.0168851 m/s, accelerated 0.0675 m/s" in text
-    assert "criterion (|difference| < 3 % in both): met" in text
+    assert "on the means: met; with their 95 % intervals: undecided" in text
     assert os.path.getsize(out + ".md") > 0 and os.path.getsize(out + ".png") > 0
 
 
@@ -65,7 +69,7 @@ def test_a_difference_beyond_three_percent_fails_the_criterion(check, tmp_path, 
     fast = _run_dir(str(tmp_path), "fast", 1.610, -0.00216, 5000, velocity=0.0675)   # peak +0.6 %, eps_n +8 %
     check.main(["x", ref, fast])
     text = capsys.readouterr().out
-    assert "+8.00 %" in text and "criterion (|difference| < 3 % in both): not met" in text
+    assert "+8.00 %" in text and "on the means: not met; with their 95 % intervals: undecided" in text
 
 
 def test_an_unfinished_reference_leaves_the_criterion_open(check, tmp_path, capsys):
@@ -73,15 +77,63 @@ def test_an_unfinished_reference_leaves_the_criterion_open(check, tmp_path, caps
     fast = _run_dir(str(tmp_path), "fast", 1.632, -0.00204, 5000, velocity=0.0675)
     check.main(["x", ref, fast])
     text = capsys.readouterr().out
-    assert "compared over eps_s = 0 - 2.67 % (the reference has not reached 10 %: criterion open)" in text
+    assert "compared over eps_s = 0 - 2.67 % (not every run has reached 10 %: criterion open)" in text
     assert "| eps_n at eps_s = 2.67 % | -0.01600 | -0.01632 | +2.00 % |" in text
     assert "criterion (" not in text
 
 
-def test_runs_of_two_cases_are_refused(check, tmp_path):
+def test_groups_within_three_percent_meet_the_criterion(check, tmp_path, capsys):
+    root = str(tmp_path)
+    # peaks 1.600 +- 0.002 and 1.610 +- 0.002 (+0.625 %); eps_n at 30 mm -0.06 +- 0.0003 and 1 % more
+    refs = [_run_dir(root, f"ref{i}", p, e, 20000, seed=i + 1)
+            for i, (p, e) in enumerate([(1.600, -0.002), (1.602, -0.00201), (1.598, -0.00199)])]
+    fasts = [_run_dir(root, f"fast{i}", p, 1.01 * e, 5000, velocity=0.0675, seed=i + 1)
+             for i, (p, e) in enumerate([(1.610, -0.002), (1.612, -0.00201), (1.608, -0.00199)])]
+    check.main(["x", ",".join(refs), ",".join(fasts)])
+    text = capsys.readouterr().out
+    # pooled s = 0.002 (4 dof); standard error 0.002 sqrt(2/3) / 1.6 = 0.102 %; t(4) = 2.776: +-0.283 %
+    # (+0.625 % prints as +0.62: 1.61 / 1.6 - 1 is 0.00624999... in binary)
+    assert ("| peak tau/sigma_n | 1.6000 | 1.6100 | +0.62 % | 0.0020 | +0.34 to +0.91 % (t = 2.776, 4 dof) | "
+            "within 3 % | 2 |") in text
+    # eps_n: s = 0.0003015 (0.5 % of the mean), standard error 0.410 %, interval +-1.139 %;
+    # 3 runs per rate would decide it (2 give 4.303 x 0.0003015 / 0.06 = 2.16 % > the 2 % margin)
+    assert ("| eps_n at eps_s = 10.00 % | -0.06000 | -0.06060 | +1.00 % | 0.00030 | -0.14 to +2.14 % (t = 2.776, 4 dof) | "
+            "within 3 % | 3 |") in text
+    assert "seeds: reference [1, 2, 3], accelerated [1, 2, 3]" in text
+    assert "on the means: met; with their 95 % intervals: met" in text
+    assert "rows: the means of each rate's runs" in text
+
+
+def test_a_spread_too_wide_leaves_the_criterion_undecided_with_the_runs_needed(check, tmp_path, capsys):
+    root = str(tmp_path)
+    refs = [_run_dir(root, f"ref{i}", p, -0.002, 20000) for i, p in enumerate([1.60, 1.62])]
+    fasts = [_run_dir(root, f"fast{i}", p, -0.002, 5000, velocity=0.0675) for i, p in enumerate([1.61, 1.63])]
+    check.main(["x", ",".join(refs), ",".join(fasts)])
+    text = capsys.readouterr().out
+    # means 1.61, 1.62 (+0.62 %); s = 0.01414 (2 dof), standard error 0.878 %, t(2) = 4.303: +-3.78 %,
+    # beyond the 2.38 % margin; 3 runs per rate: 2.776 x 0.01414 x sqrt(2/3) / 1.61 = 1.99 % < 2.38 %
+    assert "| peak tau/sigma_n | 1.6100 | 1.6200 | +0.62 % | 0.0141 | -3.16 to +4.40 % (t = 4.303, 2 dof) | undecided | 3 |" in text
+    assert "on the means: met; with their 95 % intervals: undecided" in text
+
+
+def test_a_difference_beyond_the_spread_fails_the_criterion(check, tmp_path, capsys):
+    root = str(tmp_path)
+    refs = [_run_dir(root, f"ref{i}", 1.6, e, 20000) for i, e in enumerate([-0.002, -0.00202])]
+    fasts = [_run_dir(root, f"fast{i}", 1.6, e, 5000, velocity=0.0675) for i, e in enumerate([-0.00216, -0.00218])]
+    check.main(["x", ",".join(refs), ",".join(fasts)])
+    text = capsys.readouterr().out
+    # eps_n -0.0603 against -0.0651 (+7.96 %), s = 0.000424, standard error 0.704 %, t(2): +-3.03 %
+    assert "+7.96 % | 0.00042 | +4.93 to +10.99 % (t = 4.303, 2 dof) | beyond 3 % |" in text
+    assert "on the means: not met; with their 95 % intervals: not met" in text
+
+
+def test_runs_of_two_cases_or_of_mixed_rates_are_refused(check, tmp_path):
     ref = _run_dir(str(tmp_path), "ref", 1.6, -0.002, 20000)
-    other = _run_dir(str(tmp_path), "other", 1.6, -0.002, 5000, velocity=0.0675, seed=2)
-    with pytest.raises(SystemExit, match="differ in seed"):
+    other = _run_dir(str(tmp_path), "other", 1.6, -0.002, 5000, velocity=0.0675, grid="BG1")
+    with pytest.raises(SystemExit, match="differ in grid"):
         check.main(["x", ref, other])
+    fast = _run_dir(str(tmp_path), "fast", 1.6, -0.002, 5000, velocity=0.0675)
+    with pytest.raises(SystemExit, match="the reference runs have shear velocities"):
+        check.main(["x", ",".join([ref, fast]), fast])
     with pytest.raises(SystemExit, match="not found"):
         check.main(["x", ref, str(tmp_path / "missing")])
