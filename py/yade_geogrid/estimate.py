@@ -41,13 +41,21 @@ def rss_bytes():
 
 
 def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.04, timed_steps=300, shear_velocity_m_s=None,
-               similar_scale=4.0):
+               similar_scale=4.0, normal_stress_Pa=None):
     """Counts of the full sample of preset `p` and its measured-and-extrapolated memory and
     cost (see the module doc). sub_box_m: edge of the sub-volume at the preset's size [m];
-    similar_scale: the factor by which it is built larger (1: at the preset's own size)."""
+    similar_scale: the factor by which it is built larger (1: at the preset's own size);
+    shear_velocity_m_s: the test's shear velocity [m/s], default the one that gives the
+    preset's inertial number at normal_stress_Pa [Pa], default a shear case's (6.7 kPa)."""
     import dataclasses
     from yade import O
-    from . import shearbox as sb
+    from . import campaign, shearbox as sb
+    if normal_stress_Pa is None:
+        normal_stress_Pa = campaign.ShearCase.normal_stress_Pa
+    if not normal_stress_Pa > 0:
+        raise ValueError(f"normal_stress_Pa = {normal_stress_Pa} is invalid: expected a compressive stress > 0 Pa")
+    if shear_velocity_m_s is not None and not shear_velocity_m_s > 0:
+        raise ValueError(f"shear_velocity_m_s = {shear_velocity_m_s} is invalid: expected > 0 m/s")
     if not sub_box_m > 0:
         raise ValueError(f"sub_box_m = {sub_box_m} is invalid: expected an edge > 0 m")
     if not similar_scale >= 1:
@@ -90,7 +98,7 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.04, timed_steps=300, shear_v
     if n_contacts < n_grains:   # a packing has about 2 or more contacts per grain (each counted once)
         raise RuntimeError(f"estimate: only {n_contacts} contacts among {n_grains} grains after the growth: the "
                            "sub-volume is not a packing, its timing would mean nothing")
-    v = shear_velocity_m_s or sb.quasi_static_velocity(p.params.density_kg_m3, 6.7e3, p.shear_inertial_number)
+    v = shear_velocity_m_s or sb.quasi_static_velocity(p.params.density_kg_m3, normal_stress_Pa, p.shear_inertial_number)
     steps_30mm = 0.03 / (v * dt_shear)
     cost_full = per_step * n_spheres / n_sub
     report = dict(

@@ -57,3 +57,13 @@ def test_bad_sub_volumes_are_refused():
         estimate.paper_cost(PRESET, sub_box_m=0.02)      # a fifth of it, 4 mm, is below d_min 5 mm
     with pytest.raises(ValueError, match="similar_scale = 0.5"):
         estimate.paper_cost(PRESET, similar_scale=0.5)
+    with pytest.raises(ValueError, match="normal_stress_Pa = -6700.0"):
+        estimate.paper_cost(PRESET, normal_stress_Pa=-6700.0)
+    with pytest.raises(ValueError, match="shear_velocity_m_s = 0"):
+        estimate.paper_cost(PRESET, shear_velocity_m_s=0)
+
+
+def test_the_velocity_is_the_presets_inertial_number_at_a_shear_cases_normal_stress(reports):
+    v = sb.quasi_static_velocity(PRESET.params.density_kg_m3, 6.7e3, PRESET.shear_inertial_number)
+    for r in reports.values():
+        assert r["quasi_static_shear_velocity_m_s"] == pytest.approx(v, rel=1e-12)
