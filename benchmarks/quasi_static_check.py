@@ -106,10 +106,6 @@ def compare(ref_values, fast_values):
     return out
 
 
-def _fmt_group(values, fmt):
-    return ", ".join(format(v, fmt) for v in values)
-
-
 def main(argv):
     if len(argv) < 3:
         sys.exit(__doc__)

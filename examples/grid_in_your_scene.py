@@ -65,6 +65,7 @@ O.dt = grids.bonded_timestep(gb.ids, safety=0.6)
 
 half = side_mm / 2e3
 held = [i for i, (x, y, _) in zip(gb.ids, sheet.centres) if min(x, y, 2 * half - x, 2 * half - y) < HOLD_MM / 1e3]
+is_held = set(held)
 for i in held:
     O.bodies[i].state.blockedDOFs = "xyzXYZ"
 stone = O.materials.append(materials.make_material(materials.SUBBALLAST, label="subballast"))
@@ -75,13 +76,24 @@ d2 = (sheet.centres[:, 0] - half) ** 2 + (sheet.centres[:, 1] - half) ** 2
 reach = (r_ball + sheet.radii) ** 2 - d2
 z_ball = float(np.max(sheet.centres[reach > 0, 2] + np.sqrt(reach[reach > 0])))
 ball = O.bodies.append(utils.sphere((half, half, z_ball + 1e-6), r_ball, material=stone))
-free = [i for i in gb.ids if i not in set(held)]
+free = [i for i in gb.ids if i not in is_held]
 # the true weight: the sheet's spheres weigh their true mass, whatever their inertia
 true_mass = sum(O.bodies[i].state.mass for i in free) / MASS_SCALE
 weight = G * (O.bodies[ball].state.mass + true_mass)
 print(f"{name}: {len(gb.ids)} spheres ({len(held)} held), {n_bonds} bonds; ball {ball_mm:.1f} mm, "
       f"{O.bodies[ball].state.mass:.3f} kg; dt {O.dt:.3g} s", flush=True)
 
+
+def vertical_contact_force(on):
+    """The vertical force [N] on the bodies `on` (a set of ids) from their contacts with the
+    other bodies (a ParallelBondPhys holds the force on its second body; O.forces would add
+    the sheet's weight correction, see (5))."""
+    total = 0.0
+    for I in O.interactions:
+        if I.isReal and (I.id1 in on) != (I.id2 in on):
+            f2 = (I.phys.normalForce + I.phys.shearForce)[2]
+            total += f2 if I.id2 in on else -f2
+    return total
 
 
 def vertical_residual():
@@ -105,14 +117,7 @@ while steps < max_steps and not at_rest:
           f"unbalanced force {unbalanced:.2e}  vertical resultant {residual / weight:+.2e} of the weight", flush=True)
     at_rest = unbalanced < 1e-3 and O.bodies[ball].state.vel.norm() < 1e-3 and abs(residual) < 0.01 * weight
 
-# the contact forces on the held spheres from the free ones (a ParallelBondPhys holds the
-# force on its second body; O.forces would add the sheet's weight correction, see (5))
-is_held = set(held)
-reaction = 0.0
-for I in O.interactions:
-    if I.isReal and (I.id1 in is_held) != (I.id2 in is_held):
-        f2 = (I.phys.normalForce + I.phys.shearForce)[2]
-        reaction += f2 if I.id2 in is_held else -f2
+reaction = vertical_contact_force(is_held)      # on the held spheres, from the free ones
 sag = -min(O.bodies[i].state.pos[2] for i in free)
 drop = z0 - O.bodies[ball].state.pos[2]
 print(("at rest" if at_rest else "NOT at rest (the figures below are not those of a state at rest)")

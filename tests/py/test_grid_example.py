@@ -30,12 +30,8 @@ def test_the_sheet_holds_the_ball_and_keeps_its_bonds():
     # the force of the sheet on the ball: a ball the sheet did not hold would get none (its
     # fall is all it would do); after 10,000 steps of the damped approach to rest the sheet
     # carries part of the weight, at least a tenth of it
-    up, touching = 0.0, 0
-    for I in O.bodies[ball].intrs():
-        if I.isReal:
-            f2 = (I.phys.normalForce + I.phys.shearForce)[2]
-            up += f2 if I.id2 == ball else -f2
-            touching += 1
+    up = g["vertical_contact_force"]({ball})
+    touching = sum(1 for I in O.bodies[ball].intrs() if I.isReal)
     weight = O.bodies[ball].state.mass * g["G"]
     assert touching >= 3 and up > 0.1 * weight
     assert g["sag"] > 0 and g["drop"] > 0
