@@ -1,7 +1,7 @@
 """A geogrid dropped into a plain YADE scene of one's own: a square sheet of one of the three
 grids, its edge spheres held, and a ball of subballast (Table 3's material) set down on its
-middle under gravity. The
-recipe is the five calls marked (1)-(5); the rest is the scene and what it prints.
+middle under gravity. The recipe is the five calls marked (1)-(5); the rest is the scene and
+what it prints.
 
 Run:  scripts/yade -n -x examples/grid_in_your_scene.py [GRID] [SIDE_MM] [BALL_MM] [MAX_STEPS]
       GRID: BG1 (default), BG2 or TG3; SIDE_MM: the sheet's side (default 2.25 pitches of
@@ -9,9 +9,10 @@ Run:  scripts/yade -n -x examples/grid_in_your_scene.py [GRID] [SIDE_MM] [BALL_M
       the most steps it runs (default 400,000; it says so if it stops short of rest).
 
 It runs to rest (local damping 0.8: a static answer, not the dynamics) and prints, every
-2,000 steps, the ball's drop and YADE's unbalanced force, then the sag under the ball, the
-number of bonds (all intact) and the vertical equilibrium: the held spheres' reaction
-against the weight of the ball and of the free part of the sheet. Their difference is the
+2,000 steps, the ball's drop, YADE's unbalanced force and the free bodies' summed vertical
+resultant, then the sag under the ball, the number of bonds (all intact) and the vertical
+equilibrium: the held spheres' reaction against the weight of the ball and of the free
+part of the sheet. Their difference is the
 free bodies' summed resultant (each contact's force acts on its two bodies equal and
 opposite), which the rest criterion bounds at 1 % of the weight.
 """
@@ -113,13 +114,13 @@ while steps < max_steps and not at_rest:
     O.run(2000, True)
     steps += 2000
     unbalanced, residual = utils.unbalancedForce(), vertical_residual()
-    print(f"  step {steps:6d}  ball drop {1e3 * (z0 - O.bodies[ball].state.pos[2]):7.3f} mm  "
+    drop = z0 - O.bodies[ball].state.pos[2]
+    print(f"  step {steps:6d}  ball drop {1e3 * drop:7.3f} mm  "
           f"unbalanced force {unbalanced:.2e}  vertical resultant {residual / weight:+.2e} of the weight", flush=True)
     at_rest = unbalanced < 1e-3 and O.bodies[ball].state.vel.norm() < 1e-3 and abs(residual) < 0.01 * weight
 
 reaction = vertical_contact_force(is_held)      # on the held spheres, from the free ones
 sag = -min(O.bodies[i].state.pos[2] for i in free)
-drop = z0 - O.bodies[ball].state.pos[2]
 print(("at rest" if at_rest else "NOT at rest (the figures below are not those of a state at rest)")
       + f" after {steps} steps ({time.time() - t0:.0f} s): ball drop {1e3 * drop:.3f} mm, "
       f"sag of the sheet {1e3 * sag:.3f} mm, "
