@@ -157,7 +157,7 @@ bool Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(shared_ptr<IGeom>& ig, shar
 	// Carry stored tangent quantities with the contact frame (rotation of the normal + mean spin about it).
 	const pb::FrameRotation carry(phys->frameNormal, n, 0.5 * dt * n.dot(s1->angVel + s2->angVel));
 	if (!carry.identity()) {
-		phys->linearShearForce = carry(phys->linearShearForce); // (zero stays zero; no branch on it)
+		if (phys->linearShearForce != Vector3r::Zero()) phys->linearShearForce = carry(phys->linearShearForce);
 		if (phys->isBonded()) {
 			phys->pbShearForce    = carry(phys->pbShearForce);
 			phys->pbBendingMoment = carry(phys->pbBendingMoment);
@@ -174,10 +174,12 @@ bool Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(shared_ptr<IGeom>& ig, shar
 	const Vector3r dUs       = pb::shearIncrement(
                 s1->vel, s1->angVel, s1->pos, s2->vel + vel2Shift, s2->angVel, s2->pos + pos2Shift, geom->contactPoint, n, dt);
 
-	// Linear part: no tension, Coulomb-capped incremental shear; a pair not touching gets no
-	// force from it (updateLinearShear zeroes the shear force where the normal force is 0).
-	const Real linearFn = pb::linearNormalForce(phys->linearKn, overlap - phys->linearRefOverlap);
-	pb::updateLinearShear(phys->linearShearForce, dUs, phys->linearKs, linearFn, phys->tangensOfFrictionAngle);
+	// Linear part: no tension, Coulomb-capped incremental shear.
+	const Real linearOverlap = overlap - phys->linearRefOverlap;
+	const Real linearFn      = pb::linearNormalForce(phys->linearKn, linearOverlap);
+	if (linearOverlap > 0) pb::updateLinearShear(phys->linearShearForce, dUs, phys->linearKs, linearFn, phys->tangensOfFrictionAngle);
+	else
+		phys->linearShearForce = Vector3r::Zero();
 
 	// Bond part.
 	if (phys->isBonded()) {

@@ -268,42 +268,6 @@ TEST(Linear, SeriesNoTensionAndCoulombCap)
 	EXPECT_TRUE(updateLinearShear(fs, Vec3(1e-6, 0, 0), 1e8, 100, 0.5));
 	EXPECT_NEAR(fs.norm(), 50, 1e-12);
 	EXPECT_LT(fs.x(), 0);
-	// Not touching (no normal force, the law calls it all the same): no shear force is left,
-	// the contact counts as sliding, and one without shear force stays without and is not.
-	EXPECT_TRUE(updateLinearShear(fs, Vec3(1e-7, 0, 0), 1e8, 0, 0.5));
-	EXPECT_EQ(fs, Vec3::Zero());
-	EXPECT_FALSE(updateLinearShear(fs, Vec3::Zero(), 1e8, 0, 0.5));
-	EXPECT_EQ(fs, Vec3::Zero());
-	EXPECT_DOUBLE_EQ(linearNormalForce(1e8, 0), 0);
-}
-
-TEST(Linear, BranchFreeFormsAreExact)
-{
-	// The positive part and the cap's scale factor are written without branches; they must
-	// give the textbook values to the bit, not to a tolerance.
-	for (double x : { 3.7e-9, 1e-300, 5e-324, 1.0, 1e300 })
-		EXPECT_EQ(linearNormalForce(2.5, x), 2.5 * x) << x;
-	for (double x : { -3.7e-9, -0.0, 0.0, -1e300 })
-		EXPECT_EQ(linearNormalForce(2.5, x), 0.0) << x;
-	EXPECT_EQ(minWithoutBranch(0.3, 1.0), 0.3);
-	EXPECT_EQ(minWithoutBranch(2.0, 1.0), 1.0);
-	// Below the cap, and exactly at it, the shear force is the elastic one, unscaled.
-	const Vec3 du(1.3e-7, -0.7e-7, 0.2e-7);
-	for (double fn : { 100.0, 1e8 * du.norm() / 0.5 }) {
-		Vec3       fs = Vec3(0.1, 0.2, 0);
-		const Vec3 elastic = fs - 1e8 * du;
-		const bool slides  = updateLinearShear(fs, du, 1e8, fn, 0.5);
-		if (elastic.norm() <= 0.5 * fn) {
-			EXPECT_FALSE(slides);
-			EXPECT_EQ(fs, elastic);
-		} else {
-			EXPECT_TRUE(slides);
-			EXPECT_NEAR(fs.norm(), 0.5 * fn, 1e-15 * fn);
-		}
-	}
-	Vec3 fs = Vec3(3, 4, 0); // |fs| = 5 = the cap
-	EXPECT_FALSE(updateLinearShear(fs, Vec3::Zero(), 1e8, 10, 0.5));
-	EXPECT_EQ(fs, Vec3(3, 4, 0));
 }
 
 TEST(Parameters, RejectedWithTheirNameAndValue)

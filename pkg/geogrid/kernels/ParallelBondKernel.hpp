@@ -14,9 +14,6 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 #include <stdexcept>
 #include <string>
 
@@ -269,38 +266,21 @@ namespace pbond {
 	// Two springs in series [N/m]; 0 when either is 0.
 	inline double seriesStiffness(double k1, double k2) { return (k1 > 0 && k2 > 0) ? k1 * k2 / (k1 + k2) : 0.0; }
 
-	// Normal force of the linear part [N]: kn * overlap in compression, no tension. Without a
-	// branch: the overlap of a bonded pair at rest hovers about its value at bonding, so its sign
-	// is as good as random from step to step and a branch on it is mispredicted half the time
-	// (and GCC compiles std::max(x, 0.0) to one, as max(-0.0, 0.0) must be -0.0). The positive
-	// part (x + |x|) / 2 is exact: x + x and the halving round to nothing.
-	inline double linearNormalForce(double kn, double overlap) { return kn * (0.5 * (overlap + std::abs(overlap))); }
-
-	// min(a, b) as one minsd on x86-64 (b when either is NaN): GCC turns std::min into a branch
-	// where it judges one cheaper, which it is not when the outcome is random.
-	inline double minWithoutBranch(double a, double b)
-	{
-#if defined(__SSE2__)
-		return _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(a), _mm_set_sd(b)));
-#else
-		return std::min(a, b);
-#endif
-	}
+	// Normal force of the linear part [N]: kn * overlap in compression, no tension.
+	inline double linearNormalForce(double kn, double overlap) { return overlap > 0 ? kn * overlap : 0.0; }
 
 	// Incremental shear force of the linear part, Fs -= ks dUs, capped by Coulomb |Fs| <= mu Fn.
-	// A contact without normal force (not touching) has a cap of 0 and ends with no shear force,
-	// so the law calls this for every contact, touching or not, without a branch of its own.
-	// Written without a branch, whether a barely touching pair slides being as unpredictable as
-	// whether it touches: the scale factor min(cap / |Fs|, 1) (a minsd) is exactly 1 while
-	// |Fs| <= cap (the quotient then rounds to >= 1), cap / |Fs| beyond, 0 for a cap of 0.
 	// Returns true when the contact slides (the cap was active).
 	inline bool updateLinearShear(Vec3& shearForce, const Vec3& shearIncrement, double ks, double normalForce, double frictionCoefficient)
 	{
 		shearForce -= ks * shearIncrement;
 		const double cap  = frictionCoefficient * std::max(normalForce, 0.0);
-		const double norm = shearForce.norm();
-		shearForce *= minWithoutBranch(cap / std::max(norm, std::numeric_limits<double>::min()), 1.0);
-		return norm > cap;
+		const double mag2 = shearForce.squaredNorm(); // the square root only when sliding
+		if (mag2 > cap * cap) {
+			shearForce = (cap > 0) ? Vec3(shearForce * (cap / std::sqrt(mag2))) : Vec3::Zero();
+			return true;
+		}
+		return false;
 	}
 
 } // namespace pbond
