@@ -17,16 +17,16 @@ command -v valgrind >/dev/null || { echo "valgrind is needed (apt-get install va
 side=${1:-30}; steps=${2:-60}
 libdir=$(ls -d "$YADE_PREFIX"/lib/*/yade-*)
 out=$(mktemp -d)
-cache=()
-[ "${CACHE:-0}" = 1 ] && cache=(--cache-sim=yes --D1=32768,8,64 --LL=1048576,16,64)
-[ "${BRANCH:-0}" = 1 ] && cache+=(--branch-sim=yes)
+sim=()
+[ "${CACHE:-0}" = 1 ] && sim=(--cache-sim=yes --D1=32768,8,64 --LL=1048576,16,64)
+[ "${BRANCH:-0}" = 1 ] && sim+=(--branch-sim=yes)
 cat > "$out/run.py" <<PY
 import sys
 sys.argv = ['bond_law_cost.py', '$side', '$steps', '1', 'ParallelBond,CohesionMoment']
 exec(open('$here/benchmarks/bond_law_cost.py').read())
 PY
 env PATH=/usr/bin:/bin PYTHONPATH="$here/py:$libdir/py" OMP_NUM_THREADS=1 \
-  valgrind --tool=callgrind "${cache[@]}" --callgrind-out-file="$out/cg.out" \
+  valgrind --tool=callgrind "${sim[@]}" --callgrind-out-file="$out/cg.out" \
   "--toggle-collect=yade::Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(*" \
   "--toggle-collect=yade::Law2_ScGeom6D_CohFrictPhys_CohesionMoment::go(*" \
   /usr/bin/python3 -c "import yade; exec(open('$out/run.py').read())" > "$out/log" 2>&1
@@ -36,7 +36,7 @@ show=Ir
 [ "${CACHE:-0}" = 1 ] && show+=,D1mr,D1mw
 [ "${BRANCH:-0}" = 1 ] && show+=,Bc,Bcm,Bi,Bim
 callgrind_annotate --inclusive=yes --show=$show "$out/cg.out" | grep -v thunk > "$out/annotated"
-# count LAW N: the N-th event column of LAW's line (1 instructions, 2 read misses, 3 write misses)
+# count LAW N: the N-th event column of LAW's line, in the order of $show (Ir, then D1mr D1mw, then Bc Bcm Bi Bim)
 count() { grep -m1 "$1::go" "$out/annotated" | awk -v c="$2" '{gsub(",", ""); gsub(/\([^)]*\)/, ""); $0 = $0; print $c}'; }
 pb=$(count Law2_ScGeom6D_ParallelBondPhys_ParallelBond 1)
 coh=$(count Law2_ScGeom6D_CohFrictPhys_CohesionMoment 1)
