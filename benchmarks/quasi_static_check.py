@@ -20,6 +20,12 @@ lies inside +-3 %, shown beyond 3 % when it lies outside, and undecided otherwis
 number of runs per rate that would decide it if the means and the spread stay as measured
 (the same interval with n runs at each rate; "-" when more than 10,000 or the difference is
 3 % exactly).
+
+Samples run at both rates (the same seed in both groups) are also compared in pairs: the
+relative difference of the two rates on each sample (its accelerated runs' mean over its
+reference runs' mean), whose mean, spread and Student interval (samples - 1 degrees of
+freedom) leave out the scatter from one sample to the next, which the groups count against
+the rate; with the same verdicts, and the number of samples that would decide them.
 """
 import json
 import math
@@ -93,16 +99,37 @@ def compare(ref_values, fast_values):
     s = math.sqrt((float(((r - mr) ** 2).sum()) + float(((f - mf) ** 2).sum())) / dof)
     se = s * math.sqrt(1 / len(r) + 1 / len(f)) / abs(mr)
     half = t975(dof) * se
-    if abs(diff) + half < CRITERION:
-        verdict = "within 3 %"
-    elif abs(diff) - half >= CRITERION:
-        verdict = "beyond 3 %"
-    else:
-        verdict = "undecided"
     margin = abs(abs(diff) - CRITERION)
     # the fewest runs n per rate whose interval, t(2n - 2) s sqrt(2/n) / |mean|, fits inside the margin
     needed = next((n for n in range(2, 10001) if t975(2 * n - 2) * s * math.sqrt(2 / n) / abs(mr) < margin), None)
-    out.update(s=s, se=se, half=half, verdict=verdict, runs_needed=needed)
+    out.update(s=s, se=se, half=half, verdict=verdict(diff, half), runs_needed=needed)
+    return out
+
+
+def verdict(diff, half):
+    """Whether the 95 % interval diff +- half lies inside +-3 %, outside it, or across it."""
+    if abs(diff) + half < CRITERION:
+        return "within 3 %"
+    if abs(diff) - half >= CRITERION:
+        return "beyond 3 %"
+    return "undecided"
+
+
+def paired(ref_by_seed, fast_by_seed):
+    """Per-sample relative differences of one figure, {seed: [values]} at each rate, over the
+    seeds present at both: dict(seeds, diffs, mean, s, half, verdict, samples_needed); s, half
+    and samples_needed are None with one sample."""
+    seeds = sorted(set(ref_by_seed) & set(fast_by_seed))
+    diffs = [float(np.mean(fast_by_seed[k])) / float(np.mean(ref_by_seed[k])) - 1 for k in seeds]
+    out = dict(seeds=seeds, diffs=diffs, mean=float(np.mean(diffs)), s=None, half=None, samples_needed=None,
+               verdict="undecided (one sample at both rates: no spread)")
+    if len(diffs) < 2:
+        return out
+    s = float(np.std(diffs, ddof=1))
+    half = t975(len(diffs) - 1) * s / math.sqrt(len(diffs))
+    margin = abs(abs(out["mean"]) - CRITERION)
+    needed = next((n for n in range(2, 10001) if t975(n - 1) * s / math.sqrt(n) < margin), None)
+    out.update(s=s, half=half, verdict=verdict(out["mean"], half), samples_needed=needed)
     return out
 
 
@@ -171,6 +198,25 @@ def main(argv):
             shown = "undecided"
         lines += ["", f"criterion (|difference| < {100 * CRITERION:g} % in both), on the means: {'met' if point else 'not met'}; "
                   f"with their 95 % intervals: {shown}"]
+    pairs = {}
+    for label, key in (("peak tau/sigma_n", "peak"), (f"eps_n at eps_s = {100 * common:.2f} %", "en_end")):
+        by_seed = [{}, {}]
+        for k, (group, figs) in enumerate(((refs, fr), (fasts, ff))):
+            for run, g in zip(group, figs):
+                by_seed[k].setdefault(run["state"]["case"]["seed"], []).append(g[key])
+        pairs[label] = paired(*by_seed)
+    if pairs["peak tau/sigma_n"]["seeds"]:
+        lines += ["", f"paired by sample (seeds at both rates: {pairs['peak tau/sigma_n']['seeds']}; the difference "
+                  "of the two rates on each sample)", "",
+                  "| | per-sample differences | mean | s | 95 % interval | verdict | samples to decide |",
+                  "|---|---|---|---|---|---|---|"]
+        for label, p in pairs.items():
+            interval = (f"{100 * (p['mean'] - p['half']):+.2f} to {100 * (p['mean'] + p['half']):+.2f} % "
+                        f"(t = {t975(len(p['diffs']) - 1):.3f}, {len(p['diffs']) - 1} dof)") if p["half"] is not None else "-"
+            spread = f"{100 * p['s']:.2f} %" if p["s"] is not None else "-"
+            lines.append(f"| {label} | {', '.join(f'{100 * d:+.2f} %' for d in p['diffs'])} | {100 * p['mean']:+.2f} % | "
+                         f"{spread} | {interval} | {p['verdict']} | "
+                         f"{p['samples_needed'] if p['samples_needed'] is not None else '-'} |")
     lines += [""] + (["rows: the means of each rate's runs", ""] if len(refs) + len(fasts) > 2 else [])
     lines += ["| eps_s % | tau/sigma_n ref | tau/sigma_n acc | eps_n ref | eps_n acc |", "|---|---|---|---|---|"]
     by_mm = [{round(r["shear_displacement_mm"]): r for r in run["rows"]} for run in refs + fasts]

@@ -137,3 +137,35 @@ def test_runs_of_two_cases_or_of_mixed_rates_are_refused(check, tmp_path):
         check.main(["x", ",".join([ref, fast]), fast])
     with pytest.raises(SystemExit, match="not found"):
         check.main(["x", ref, str(tmp_path / "missing")])
+
+
+def test_samples_at_both_rates_are_compared_in_pairs(check, tmp_path, capsys):
+    root = str(tmp_path)
+    # two samples 6 % apart in peak and 5 % in eps_n; the faster rate +2 % and +1 % on their
+    # peaks, +2 % on both eps_n: the groups' spread is the samples', the pairs' is not
+    refs = [_run_dir(root, "ref1", 1.600, -0.002, 20000, seed=1), _run_dir(root, "ref2", 1.696, -0.0021, 20000, seed=2)]
+    fasts = [_run_dir(root, "fast1", 1.632, -0.00204, 5000, velocity=0.0675, seed=1),
+             _run_dir(root, "fast2", 1.71296, -0.002142, 5000, velocity=0.0675, seed=2)]
+    check.main(["x", ",".join(refs), ",".join(fasts)])
+    text = capsys.readouterr().out
+    assert "paired by sample (seeds at both rates: [1, 2];" in text
+    # peak: differences +2 %, +1 %; mean +1.5 %, s = 0.707 %, t(1) = 12.706: +-6.35 %; samples
+    # needed: 4 (t(3) x 0.707 / 2 = 1.12 % < the 1.5 % margin; 3 give 4.303 x 0.707 / 1.732 = 1.76 %)
+    assert ("| peak tau/sigma_n | +2.00 %, +1.00 % | +1.50 % | 0.71 % | -4.85 to +7.85 % (t = 12.706, 1 dof) | "
+            "undecided | 4 |") in text
+    # eps_n: +2 % on both samples, no spread between the pairs: within 3 %
+    assert "| eps_n at eps_s = 10.00 % | +2.00 %, +2.00 % | +2.00 % | 0.00 % | +2.00 to +2.00 % (t = 12.706, 1 dof) | within 3 % | 2 |" in text
+    # the same runs as groups: the samples' 5 % scatter in eps_n (pooled s = 0.00214, 3.48 % of
+    # the mean; t(2) = 4.303: +-15.0 %) leaves the rates undecided
+    assert ("| eps_n at eps_s = 10.00 % | -0.06150 | -0.06273 | +2.00 % | 0.00214 | -12.99 to +16.99 % "
+            "(t = 4.303, 2 dof) | undecided |") in text
+
+
+def test_one_sample_at_both_rates_has_no_paired_spread(check, tmp_path, capsys):
+    ref = _run_dir(str(tmp_path), "ref", 1.600, -0.002, 20000, seed=1)
+    fasts = [_run_dir(str(tmp_path), "fast1", 1.632, -0.00204, 5000, velocity=0.0675, seed=1),
+             _run_dir(str(tmp_path), "fast3", 1.632, -0.00204, 5000, velocity=0.0675, seed=3)]
+    check.main(["x", ref, ",".join(fasts)])
+    text = capsys.readouterr().out
+    assert "seeds at both rates: [1];" in text
+    assert "| peak tau/sigma_n | +2.00 % | +2.00 % | - | - | undecided (one sample at both rates: no spread) | - |" in text
