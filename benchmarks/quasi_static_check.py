@@ -101,9 +101,21 @@ def compare(ref_values, fast_values):
     half = t975(dof) * se
     margin = abs(abs(diff) - CRITERION)
     # the fewest runs n per rate whose interval, t(2n - 2) s sqrt(2/n) / |mean|, fits inside the margin
-    needed = next((n for n in range(2, 10001) if t975(2 * n - 2) * s * math.sqrt(2 / n) / abs(mr) < margin), None)
+    needed = fewest(lambda n: t975(2 * n - 2) * s * math.sqrt(2 / n) / abs(mr), margin)
     out.update(s=s, se=se, half=half, verdict=verdict(diff, half), runs_needed=needed)
     return out
+
+
+def fewest(half_width, margin):
+    """The fewest n in 2-10,000 whose 95 % half-width half_width(n) fits inside the margin, else None."""
+    return next((n for n in range(2, 10001) if half_width(n) < margin), None)
+
+
+def interval_text(diff, half, dof):
+    """The 95 % interval diff +- half in per cent, with its t and degrees of freedom; "-" without one."""
+    if half is None:
+        return "-"
+    return f"{100 * (diff - half):+.2f} to {100 * (diff + half):+.2f} % (t = {t975(dof):.3f}, {dof} dof)"
 
 
 def verdict(diff, half):
@@ -128,7 +140,7 @@ def paired(ref_by_seed, fast_by_seed):
     s = float(np.std(diffs, ddof=1))
     half = t975(len(diffs) - 1) * s / math.sqrt(len(diffs))
     margin = abs(abs(out["mean"]) - CRITERION)
-    needed = next((n for n in range(2, 10001) if t975(n - 1) * s / math.sqrt(n) < margin), None)
+    needed = fewest(lambda n: t975(n - 1) * s / math.sqrt(n), margin)
     out.update(s=s, half=half, verdict=verdict(out["mean"], half), samples_needed=needed)
     return out
 
@@ -182,8 +194,7 @@ def main(argv):
     fmt = {"peak tau/sigma_n": ".4f"}
     for label, c in cmp.items():
         f = fmt.get(label, ".5f")
-        interval = (f"{100 * (c['diff'] - c['half']):+.2f} to {100 * (c['diff'] + c['half']):+.2f} % "
-                    f"(t = {t975(c['dof']):.3f}, {c['dof']} dof)") if c["half"] is not None else "-"
+        interval = interval_text(c["diff"], c["half"], c["dof"])
         lines.append(f"| {label} | {c['mean_ref']:{f}} | {c['mean_fast']:{f}} | {100 * c['diff']:+.2f} % | "
                      f"{format(c['s'], f) if c['s'] is not None else '-'} | {interval} | {c['verdict']} | "
                      f"{c['runs_needed'] if c['runs_needed'] is not None else '-'} |")
@@ -211,8 +222,7 @@ def main(argv):
                   "| | per-sample differences | mean | s | 95 % interval | verdict | samples to decide |",
                   "|---|---|---|---|---|---|---|"]
         for label, p in pairs.items():
-            interval = (f"{100 * (p['mean'] - p['half']):+.2f} to {100 * (p['mean'] + p['half']):+.2f} % "
-                        f"(t = {t975(len(p['diffs']) - 1):.3f}, {len(p['diffs']) - 1} dof)") if p["half"] is not None else "-"
+            interval = interval_text(p["mean"], p["half"], len(p["diffs"]) - 1)
             spread = f"{100 * p['s']:.2f} %" if p["s"] is not None else "-"
             lines.append(f"| {label} | {', '.join(f'{100 * d:+.2f} %' for d in p['diffs'])} | {100 * p['mean']:+.2f} % | "
                          f"{spread} | {interval} | {p['verdict']} | "
