@@ -130,11 +130,16 @@ def verdict(diff, half):
 def paired(ref_by_seed, fast_by_seed):
     """Per-sample relative differences of one figure, {seed: [values]} at each rate, over the
     seeds present at both: dict(seeds, diffs, mean, s, half, verdict, samples_needed); s, half
-    and samples_needed are None with one sample."""
+    and samples_needed are None with one sample, or when a sample's reference mean is 0 (its
+    difference is then infinite, as in compare)."""
     seeds = sorted(set(ref_by_seed) & set(fast_by_seed))
-    diffs = [float(np.mean(fast_by_seed[k])) / float(np.mean(ref_by_seed[k])) - 1 for k in seeds]
+    ref_means = [float(np.mean(ref_by_seed[k])) for k in seeds]
+    diffs = [float(np.mean(fast_by_seed[k])) / m - 1 if m != 0 else math.inf for k, m in zip(seeds, ref_means)]
     out = dict(seeds=seeds, diffs=diffs, mean=float(np.mean(diffs)), s=None, half=None, samples_needed=None,
                verdict="undecided (one sample at both rates: no spread)")
+    if 0 in ref_means:
+        out["verdict"] = "undecided (a sample's reference mean is 0: no relative difference)"
+        return out
     if len(diffs) < 2:
         return out
     s = float(np.std(diffs, ddof=1))

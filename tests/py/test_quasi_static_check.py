@@ -169,3 +169,17 @@ def test_one_sample_at_both_rates_has_no_paired_spread(check, tmp_path, capsys):
     text = capsys.readouterr().out
     assert "seeds at both rates: [1];" in text
     assert "| peak tau/sigma_n | +2.00 % | +2.00 % | - | - | undecided (one sample at both rates: no spread) | - |" in text
+
+
+def test_a_sample_whose_reference_figure_is_zero_leaves_its_pair_undecided(check, tmp_path, capsys):
+    root = str(tmp_path)
+    # seed 1's reference does not dilate at all (eps_n = 0 at 10 %): no relative difference for that pair
+    refs = [_run_dir(root, "ref1", 1.600, 0.0, 20000, seed=1), _run_dir(root, "ref2", 1.696, -0.0021, 20000, seed=2)]
+    fasts = [_run_dir(root, "fast1", 1.632, -0.00204, 5000, velocity=0.0675, seed=1),
+             _run_dir(root, "fast2", 1.71296, -0.002142, 5000, velocity=0.0675, seed=2)]
+    check.main(["x", ",".join(refs), ",".join(fasts)])
+    text = capsys.readouterr().out
+    assert ("| eps_n at eps_s = 10.00 % | +inf %, +2.00 % | +inf % | - | - | "
+            "undecided (a sample's reference mean is 0: no relative difference) | - |") in text
+    # the peak's pairs are unaffected: +2 %, +1 %
+    assert "| peak tau/sigma_n | +2.00 %, +1.00 % | +1.50 % | 0.71 % |" in text
