@@ -28,7 +28,8 @@ The cases:
 - shear-quick (a) yade / (b) package: the sample consolidated to 6.7 kPa once, then from that
   state with all interactions rebuilt, the campaign's shear engines (servo, fabric recorder,
   undamped, quasi-static velocity) with either YADE's linear law stack (same density,
-  friction and sphere-sphere stiffness at the mean radius) or this package's.
+  friction and, through Ip2's kn/ks MatchMakers, the same stiffness on every contact as the
+  linear model's, so the same time step) or this package's.
 - hexa (a) / (b): the quick box filled with a regular hexagonal packing of spheres of 8, 5.5
   and 4 mm, sheared in the same way: the scaling series.
 """

@@ -20,10 +20,6 @@ from yade import O
 
 from yade_geogrid.estimate import rss_bytes
 
-case, args = sys.argv[1], json.loads(sys.argv[2])
-here = os.path.dirname(os.path.abspath(sys.argv[0]))   # under `yade -x`, __file__ is yade's own
-yade_examples = os.path.join(args.get("yade_source", ""), "examples")
-
 
 def run_yade_example(path, stop_before=None, argv=()):
     """Execute one of YADE's example scripts unchanged in yade's own namespace (the globals of
@@ -86,15 +82,17 @@ def drum_inputs(where, radius_m=0.075, length_m=0.05, segments=64, r_m=1.5e-3):
 def yade_stack():
     """Replace the scene's parallel-bond law stack by YADE's built-in linear one (FrictMat,
     Ig2_*_ScGeom, Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack), with
-    the same density and friction, a Young's modulus E = kn / (2 r_mean) giving the same
-    sphere-sphere normal stiffness at the mean sphere radius (FrictPhys: kn = 2 E R1 R2 /
-    (R1 + R2) = E r for equal spheres; the linear model: kn/2 in series) and poisson = ks/kn.
-    Every other engine is kept. Interactions are rebuilt from the positions."""
+    the same density and friction and the same contact stiffnesses: the linear model's, the
+    two bodies' kn (ks) in series, given for every pair of materials through Ip2's kn and ks
+    MatchMakers (Ip2's own rule, 2 E1 R1 E2 R2 / (E1 R1 + E2 R2), grows with the radii, which
+    would give the polydisperse sample another time step and other contacts). Young's
+    modulus E = kn / (2 r_mean) and poisson = ks / kn are set for completeness only. Every
+    other engine is kept. Interactions are rebuilt from the positions."""
     from yade.wrapper import (FrictMat, Ig2_Box_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, InteractionLoop,
-                              Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack)
+                              Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack, MatchMaker)
     radii = [b.shape.radius for b in O.bodies if b.shape.__class__.__name__ == "Sphere"]
     r_mean = sum(radii) / len(radii)
-    new = {}
+    new, stiffness = {}, {}   # old material id -> new FrictMat; new id -> (kn, ks) of the old
     for b in O.bodies:
         m = b.material
         if m is None:   # a clump's own body: its members carry the material
@@ -102,12 +100,22 @@ def yade_stack():
         if m.id < 0:
             raise RuntimeError(f"body {b.id}: its material is not in O.materials; the conversion keys materials by id")
         if m.id not in new:
-            new[m.id] = FrictMat(density=m.density, frictionAngle=m.frictionAngle, young=m.kn / (2 * r_mean),
-                                  poisson=m.ks / m.kn if m.kn > 0 else 0.5, label=m.label)
+            mat = FrictMat(density=m.density, frictionAngle=m.frictionAngle, young=m.kn / (2 * r_mean),
+                           poisson=m.ks / m.kn if m.kn > 0 else 0.5, label=m.label)
+            O.materials.append(mat)
+            new[m.id], stiffness[mat.id] = mat, (m.kn, m.ks)
         b.material = new[m.id]
+
+    def series(a, b):   # as the linear model (pb::seriesStiffness): 0 when either is 0
+        return a * b / (a + b) if a > 0 and b > 0 else 0.0
+
+    ids = sorted(stiffness)
+    pairs = [(i, j) for k, i in enumerate(ids) for j in ids[k:]]
+    kn = MatchMaker(matches=[(i, j, series(stiffness[i][0], stiffness[j][0])) for i, j in pairs], algo="val", val=0)
+    ks = MatchMaker(matches=[(i, j, series(stiffness[i][1], stiffness[j][1])) for i, j in pairs], algo="val", val=0)
     k = [i for i, e in enumerate(O.engines) if isinstance(e, InteractionLoop)][0]
     eng = list(O.engines)
-    eng[k] = InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys()],
+    eng[k] = InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys(kn=kn, ks=ks)],
                              [Law2_ScGeom_FrictPhys_CundallStrack()])
     O.engines = eng
 
@@ -142,91 +150,98 @@ def hexa_scene(radius_m):
     return box
 
 
-rss0 = rss_bytes()
-t_build = time.time()
-info = {}
-if case == "yade-clump-triax":
-    import random
-    os.chdir(tempfile.mkdtemp(prefix="throughput_triax_"))   # the example writes WallStresses_clumps here
-    random.seed(1)   # the example draws its clumps with Python's random, unseeded
-    run_yade_example(os.path.join(yade_examples, "clumps", "triax-basic-with-clumps.py"))
-    info["source"] = "YADE examples/clumps/triax-basic-with-clumps.py, unchanged (GUI calls stubbed)"
-elif case == "yade-dem2020-drum":
-    os.chdir(tempfile.mkdtemp(prefix="throughput_drum_"))
-    drum_inputs(os.getcwd())
-    run_yade_example(os.path.join(yade_examples, "DEM2020Benchmark", "Case2_rotating_drum_openmp.py"),
-                     stop_before="O.resetTime()", argv=["0.001"])
-    info["source"] = ("YADE examples/DEM2020Benchmark/Case2_rotating_drum_openmp.py, unchanged up to its run loop; "
-                      "drum and particle files generated (drum_inputs)")
-elif case == "consolidate":
-    from yade_geogrid import campaign, shearbox as sb, subballast
-    with open(os.path.join(args["sample"], "state.json")) as fh:
-        state = json.load(fh)
-    box, servo = campaign.consolidate_prepared(args["sample"], state, 6.7e3, subballast.preset(state["case"]["preset"]),
-                                               progress=False)
-    sb.save_scene(box, args["out"])
-    print("RESULT " + json.dumps(dict(case=case, iter=O.iter, dt=O.dt)), flush=True)
-    os._exit(0)
-elif case == "shear-quick":
-    from yade_geogrid import campaign, shearbox as sb, subballast
-    with open(os.path.join(args["sample"], "state.json")) as fh:
-        preset = subballast.preset(json.load(fh)["case"]["preset"])
-    box = sb.load_scene(args["scene"])
-    servo = [e for e in O.engines if e.__class__.__name__ == "NormalStressServo"][0]
-    v = sb.quasi_static_velocity(args["density_kg_m3"], servo.targetStress, preset.shear_inertial_number)
-    # the engines of the campaign's shear (campaign.run_shear -> shearbox.shear)
-    sb.shear_engines(servo, v, damping=preset.shear_damping)
-    campaign.add_fabric_recorder(box, os.path.join(tempfile.mkdtemp(), "fabric.csv"), v)
-    sb.set_shear_velocity(box, v)
-    O.interactions.clear()   # both stacks start from the positions alone
-    if args["stack"] == "yade":
-        yade_stack()
-    info["source"] = f"quick unreinforced sample {args['sample']}, consolidated, sheared at {v:g} m/s"
-elif case == "hexa":
-    hexa_scene(args["radius_m"])
-    if args["stack"] == "yade":
-        yade_stack()
-    info["source"] = f"regular hexagonal packing of {args['radius_m'] * 1e3:g} mm spheres in the quick box"
-else:
-    sys.exit(f"throughput_case.py: case {case!r} is unknown: expected yade-clump-triax, yade-dem2020-drum, "
-             "consolidate, shear-quick or hexa")
+def main(case, args):
+    here = os.path.dirname(os.path.abspath(sys.argv[0]))   # under `yade -x`, __file__ is yade's own
+    yade_examples = os.path.join(args.get("yade_source", ""), "examples")
+    rss0 = rss_bytes()
+    t_build = time.time()
+    info = {}
+    if case == "yade-clump-triax":
+        import random
+        os.chdir(tempfile.mkdtemp(prefix="throughput_triax_"))   # the example writes WallStresses_clumps here
+        random.seed(1)   # the example draws its clumps with Python's random, unseeded
+        run_yade_example(os.path.join(yade_examples, "clumps", "triax-basic-with-clumps.py"))
+        info["source"] = "YADE examples/clumps/triax-basic-with-clumps.py, unchanged (GUI calls stubbed)"
+    elif case == "yade-dem2020-drum":
+        os.chdir(tempfile.mkdtemp(prefix="throughput_drum_"))
+        drum_inputs(os.getcwd())
+        run_yade_example(os.path.join(yade_examples, "DEM2020Benchmark", "Case2_rotating_drum_openmp.py"),
+                         stop_before="O.resetTime()", argv=["0.001"])
+        info["source"] = ("YADE examples/DEM2020Benchmark/Case2_rotating_drum_openmp.py, unchanged up to its run loop; "
+                          "drum and particle files generated (drum_inputs)")
+    elif case == "consolidate":
+        from yade_geogrid import campaign, shearbox as sb, subballast
+        with open(os.path.join(args["sample"], "state.json")) as fh:
+            state = json.load(fh)
+        box, servo = campaign.consolidate_prepared(args["sample"], state, 6.7e3, subballast.preset(state["case"]["preset"]),
+                                                   progress=False)
+        sb.save_scene(box, args["out"])
+        print("RESULT " + json.dumps(dict(case=case, iter=O.iter, dt=O.dt)), flush=True)
+        os._exit(0)
+    elif case == "shear-quick":
+        from yade_geogrid import campaign, shearbox as sb, subballast
+        with open(os.path.join(args["sample"], "state.json")) as fh:
+            preset = subballast.preset(json.load(fh)["case"]["preset"])
+        box = sb.load_scene(args["scene"])
+        servo = [e for e in O.engines if e.__class__.__name__ == "NormalStressServo"][0]
+        v = sb.quasi_static_velocity(args["density_kg_m3"], servo.targetStress, preset.shear_inertial_number)
+        # the engines of the campaign's shear (campaign.run_shear -> shearbox.shear)
+        sb.shear_engines(servo, v, damping=preset.shear_damping)
+        campaign.add_fabric_recorder(box, os.path.join(tempfile.mkdtemp(), "fabric.csv"), v)
+        sb.set_shear_velocity(box, v)
+        O.interactions.clear()   # both stacks start from the positions alone
+        if args["stack"] == "yade":
+            yade_stack()
+        info["source"] = f"quick unreinforced sample {args['sample']}, consolidated, sheared at {v:g} m/s"
+    elif case == "hexa":
+        hexa_scene(args["radius_m"])
+        if args["stack"] == "yade":
+            yade_stack()
+        info["source"] = f"regular hexagonal packing of {args['radius_m'] * 1e3:g} mm spheres in the quick box"
+    else:
+        sys.exit(f"throughput_case.py: case {case!r} is unknown: expected yade-clump-triax, yade-dem2020-drum, "
+                 "consolidate, shear-quick or hexa")
 
-n_spheres = sum(1 for b in O.bodies if b.shape is not None and b.shape.__class__.__name__ == "Sphere")
-build_s = time.time() - t_build
-warmup, steps, blocks = int(args.get("warmup", 100)), int(args["steps"]), int(args.get("blocks", 3))
-O.run(warmup, True)
-rss = rss_bytes() - rss0
-O.timingEnabled = True
-before = {id(e): e.execTime for e in O.engines}
-block_s, probes = [], []
-probe = None
-if args.get("probe"):   # the machine's 1- and 2-thread speed next to every block (see omp_probe.py)
-    sys.path.insert(0, here)
-    from omp_probe import Probe
-    probe = Probe()
-for _ in range(blocks):   # the same work in every run of a case: a fixed number of steps, timed in blocks
+    n_spheres = sum(1 for b in O.bodies if b.shape is not None and b.shape.__class__.__name__ == "Sphere")
+    build_s = time.time() - t_build
+    warmup, steps, blocks = int(args.get("warmup", 100)), int(args["steps"]), int(args.get("blocks", 3))
+    O.run(warmup, True)
+    rss = rss_bytes() - rss0
+    O.timingEnabled = True
+    before = {id(e): e.execTime for e in O.engines}
+    block_s, probes = [], []
+    probe = None
+    if args.get("probe"):   # the machine's 1- and 2-thread speed next to every block (see omp_probe.py)
+        sys.path.insert(0, here)
+        from omp_probe import Probe
+        probe = Probe()
+    for _ in range(blocks):   # the same work in every run of a case: a fixed number of steps, timed in blocks
+        if probe:
+            probes.append(probe())
+        t0 = time.time()
+        O.run(steps, True)
+        block_s.append(time.time() - t0)
     if probe:
         probes.append(probe())
-    t0 = time.time()
-    O.run(steps, True)
-    block_s.append(time.time() - t0)
-if probe:
-    probes.append(probe())
-    info["probe_s"] = probes   # before each block and after the last: see Probe.__call__
-O.timingEnabled = False
-# the fastest block: on this shared virtual machine the same block of steps takes up to twice
-# as long from one minute to the next, and a disturbance only ever slows it down
-per_step = min(block_s) / steps
-shares, total_ns = {}, 0
-for e in O.engines:
-    name = e.label or e.__class__.__name__
-    ns = e.execTime - before[id(e)]
-    shares[name] = shares.get(name, 0) + ns
-    total_ns += ns
-print("RESULT " + json.dumps(dict(
-    case=case, args=args, threads=O.numThreads, n_spheres=n_spheres, n_bodies=len(O.bodies),
-    n_contacts=sum(1 for i in O.interactions if i.isReal), steps=steps, blocks=blocks, warmup=warmup, block_s=block_s,
-    seconds_per_step=per_step, sphere_steps_per_s=n_spheres / per_step, dt_s=O.dt,
-    rss_bytes=rss, bytes_per_sphere=rss / n_spheres, build_s=build_s,
-    engine_shares={k: v / total_ns for k, v in shares.items()}, **info)), flush=True)
-os._exit(0)
+        info["probe_s"] = probes   # before each block and after the last: see Probe.__call__
+    O.timingEnabled = False
+    # the fastest block: on this shared virtual machine the same block of steps takes up to twice
+    # as long from one minute to the next, and a disturbance only ever slows it down
+    per_step = min(block_s) / steps
+    shares, total_ns = {}, 0
+    for e in O.engines:
+        name = e.label or e.__class__.__name__
+        ns = e.execTime - before[id(e)]
+        shares[name] = shares.get(name, 0) + ns
+        total_ns += ns
+    print("RESULT " + json.dumps(dict(
+        case=case, args=args, threads=O.numThreads, n_spheres=n_spheres, n_bodies=len(O.bodies),
+        n_contacts=sum(1 for i in O.interactions if i.isReal), steps=steps, blocks=blocks, warmup=warmup, block_s=block_s,
+        seconds_per_step=per_step, sphere_steps_per_s=n_spheres / per_step, dt_s=O.dt,
+        rss_bytes=rss, bytes_per_sphere=rss / n_spheres, build_s=build_s,
+        engine_shares={k: v / total_ns for k, v in shares.items()}, **info)), flush=True)
+    os._exit(0)
+
+
+if __name__ == "__main__":   # as `yade -x` runs it; a test imports it for yade_stack
+    main(sys.argv[1], json.loads(sys.argv[2]))

@@ -1,0 +1,56 @@
+"""benchmarks/throughput_case.py's conversion of a scene to YADE's built-in linear law stack,
+against which the package's stack is timed: every contact must get the linear model's
+stiffnesses (the two bodies' kn, and ks, in series) whatever the radii, so that both stacks
+step the same contacts with the same stiffness and time step."""
+import importlib.util
+import os
+
+import pytest
+from yade import O, utils
+
+from yade_geogrid import bonds, materials
+
+SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "benchmarks", "throughput_case.py")
+
+
+def _load_script():
+    spec = importlib.util.spec_from_file_location("throughput_case", SCRIPT)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)   # defines the helpers; the case runs only as a script
+    return mod
+
+
+def series(a, b):
+    return a * b / (a + b)
+
+
+def test_yade_stack_gives_every_contact_the_linear_models_stiffness_whatever_the_radii():
+    grains = materials.SUBBALLAST
+    wall = grains.replace(kn_N_m=materials.WALL_STIFFNESS_N_M, ks_N_m=0.5 * materials.WALL_STIFFNESS_N_M)
+    g = O.materials.append(materials.make_material(grains, label="grains"))
+    w = O.materials.append(materials.make_material(wall, label="walls"))
+    # a row of spheres of 1, 3 and 2 mm overlapping by 1 um, the last one on a wall below
+    # it: Ip2_FrictMat's own rule would give each of these contacts another stiffness
+    radii, x = (1e-3, 3e-3, 2e-3), 0.0
+    for k, r in enumerate(radii):
+        x += r if k == 0 else radii[k - 1] + r - 1e-6
+        O.bodies.append(utils.sphere((x, 0, 0), r, material=g))
+    O.bodies.append(utils.box((x, 0, -radii[-1] - 0.5e-3 + 1e-6), (2e-3, 2e-3, 0.5e-3), fixed=True, material=w))
+    O.engines = bonds.engines()
+    O.dt = 1e-9
+    _load_script().yade_stack()
+    assert {type(b.material).__name__ for b in O.bodies} == {"FrictMat"}
+    O.step()
+    found = {}
+    for i in O.interactions:
+        if not i.isReal:
+            continue
+        assert type(i.phys).__name__ == "FrictPhys"
+        labels = tuple(sorted((O.bodies[i.id1].material.label, O.bodies[i.id2].material.label)))
+        p = {"grains": grains, "walls": wall}
+        a, b = p[labels[0]], p[labels[1]]
+        # the same float expression as the linear model's: equal to rounding (1e-12 relative)
+        assert i.phys.kn == pytest.approx(series(a.kn_N_m, b.kn_N_m), rel=1e-12), (i.id1, i.id2)
+        assert i.phys.ks == pytest.approx(series(a.ks_N_m, b.ks_N_m), rel=1e-12), (i.id1, i.id2)
+        found[labels] = found.get(labels, 0) + 1
+    assert found == {("grains", "grains"): 2, ("grains", "walls"): 1}
