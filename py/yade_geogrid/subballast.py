@@ -239,11 +239,19 @@ def _random_rotation(rng):
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
-def place(grains, shapes, lo, hi, scale, rng, tries=200, slab=None):
+def place(grains, shapes, lo, hi, scale, rng, tries=200, slab=None, max_blocks=50, progress=True):
     """Random non-overlapping centres and rotations for the grains at `scale` x their size,
     inside the box lo..hi [m] (random sequential addition of bounding spheres, largest
     first), none of them reaching into the horizontal slab (z0, z1) [m] if given (a grid and
-    its guard walls). Returns a list of (centre, rotation) in the grains' order."""
+    its guard walls). Returns a list of (centre, rotation) in the grains' order.
+
+    Each grain gets candidate centres in blocks of `tries`, a new block only when the last
+    one had no free place, up to `max_blocks` blocks; a grain that needs more than one block
+    is reported (progress). A cloud close to the jamming limit of random sequential addition
+    needs them for a few grains; where the first block suffices, the random draws, and so
+    the cloud, are those of a single block."""
+    if not (tries >= 1 and max_blocks >= 1):
+        raise ValueError(f"tries = {tries}, max_blocks = {max_blocks} are invalid: expected both >= 1")
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     radii = np.array([shapes[g.shape].bounding_radius * g.size_m * scale for g in grains])
     cell = 2 * radii.max()
@@ -252,27 +260,34 @@ def place(grains, shapes, lo, hi, scale, rng, tries=200, slab=None):
     centres = np.zeros((len(grains), 3))
     out = [None] * len(grains)
     offsets = [(dx, dy, dz) for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1)]
+
+    def free(c, r):
+        if slab is not None and c[2] + r > slab[0] and c[2] - r < slab[1]:
+            return False
+        key = tuple(np.minimum(((c - lo) / cell).astype(int), dims - 1))
+        near = [j for o in offsets for j in buckets.get((key[0] + o[0], key[1] + o[1], key[2] + o[2]), ())]
+        if near:
+            near = np.array(near)
+            if (((centres[near] - c) ** 2).sum(axis=1) < (r + radii[near]) ** 2).any():
+                return False
+        return key
+
     for i in np.argsort(-radii):
         r = radii[i]
-        cands = rng.uniform(lo + r, hi - r, size=(tries, 3))
-        placed = False
-        for c in cands:
-            if slab is not None and c[2] + r > slab[0] and c[2] - r < slab[1]:
-                continue
-            key = tuple(np.minimum(((c - lo) / cell).astype(int), dims - 1))
-            near = [j for o in offsets for j in buckets.get((key[0] + o[0], key[1] + o[1], key[2] + o[2]), ())]
-            if near:
-                near = np.array(near)
-                if (((centres[near] - c) ** 2).sum(axis=1) < (r + radii[near]) ** 2).any():
-                    continue
-            centres[i] = c
-            out[i] = (c, _random_rotation(rng))
-            buckets.setdefault(key, []).append(i)
-            placed = True
-            break
-        if not placed:
-            raise RuntimeError(f"could not place grain {i} (bounding radius {r * 1e3:.2f} mm) after {tries} tries: "
-                               f"the cloud is too dense; lower start_scale or raise BoxGeometry.headroom_m")
+        for block in range(max_blocks):
+            cands = rng.uniform(lo + r, hi - r, size=(tries, 3))
+            c, key = next(((c, k) for c in cands for k in (free(c, r),) if k), (None, None))
+            if c is not None:
+                break
+        if c is None:
+            raise RuntimeError(f"could not place grain {i} (bounding radius {r * 1e3:.2f} mm) after {max_blocks} x "
+                               f"{tries} tries: the cloud is too dense for random sequential addition; lower the "
+                               "preset's start_scale or fill_solid_fraction")
+        if block and progress:
+            print(f"  placing: grain {i} (bounding radius {r * 1e3:.2f} mm) needed {block + 1} x {tries} tries", flush=True)
+        centres[i] = c
+        out[i] = (c, _random_rotation(rng))
+        buckets.setdefault(key, []).append(i)
     return out
 
 
@@ -479,7 +494,8 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
     grains = draw_sample(p, g.length_m * g.width_m * height, shapes, rng)
     mat = O.materials.append(materials.make_material(p.params.replace(friction=0.0), label="grains"))
     top = g.height_m
-    placements = place(grains, shapes, (0, 0, 0), (g.length_m, g.width_m, top), p.start_scale, rng, slab=slab)
+    placements = place(grains, shapes, (0, 0, 0), (g.length_m, g.width_m, top), p.start_scale, rng, slab=slab,
+                       progress=progress)
     cids, members = create_clumps(grains, shapes, placements, p.start_scale, O.materials[mat], p.params)
     n_spheres = sum(len(m) for m in members)
     sample = Sample(p.name, seed, cids, [gr.size_m for gr in grains], [shapes[gr.shape].name for gr in grains], n_spheres)

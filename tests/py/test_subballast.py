@@ -168,3 +168,47 @@ def test_grains_are_placed_clear_of_an_installed_grid():
         for m in O.bodies[cid].shape.members.keys():
             b = O.bodies[m]
             assert b.state.pos[2] + b.shape.radius <= z0 or b.state.pos[2] - b.shape.radius >= z1
+
+
+def _spheres(radii_m):
+    """Grains whose bounding sphere has the given radii [m] (place() reads those alone)."""
+    from types import SimpleNamespace
+    return [sbl.Grain(shape=0, size_m=r) for r in radii_m], [SimpleNamespace(bounding_radius=1.0)]
+
+
+def _check_clear(grains, out, lo, hi):
+    c = np.array([p[0] for p in out])
+    r = np.array([g.size_m for g in grains])
+    assert (c - r[:, None] >= np.asarray(lo) - 1e-15).all() and (c + r[:, None] <= np.asarray(hi) + 1e-15).all()
+    d = np.linalg.norm(c[:, None, :] - c[None, :, :], axis=2)
+    np.fill_diagonal(d, np.inf)
+    assert (d >= r[:, None] + r[None, :]).all()
+
+
+def test_placement_draws_more_candidates_only_where_a_block_finds_no_room():
+    lo, hi = (0, 0, 0), (1, 1, 1)
+    # a loose cloud (solid fraction 0.07): every grain finds room in its first block, and the
+    # cloud is the one a single block gives, draw for draw
+    grains, shapes = _spheres([0.04] * 250)
+    one = sbl.place(grains, shapes, lo, hi, 1.0, np.random.default_rng(7), max_blocks=1, progress=False)
+    many = sbl.place(grains, shapes, lo, hi, 1.0, np.random.default_rng(7), max_blocks=50, progress=False)
+    assert all(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(one, many))
+    _check_clear(grains, many, lo, hi)
+    # one candidate per block, 400 grains (solid fraction 0.11): a single try misses before
+    # the last grain, more blocks find room for every one
+    grains, shapes = _spheres([0.04] * 400)
+    with pytest.raises(RuntimeError, match=r"after 1 x 1 tries"):
+        sbl.place(grains, shapes, lo, hi, 1.0, np.random.default_rng(7), tries=1, max_blocks=1, progress=False)
+    out = sbl.place(grains, shapes, lo, hi, 1.0, np.random.default_rng(7), tries=1, max_blocks=200, progress=False)
+    _check_clear(grains, out, lo, hi)
+
+
+def test_placement_that_cannot_succeed_names_what_to_change():
+    # two grains of radius 0.3 in a 1 x 1 x 0.6 box: centres at z = 0.3 within a 0.4 square,
+    # at most 0.57 apart, so the second never fits
+    grains, shapes = _spheres([0.3, 0.3])
+    with pytest.raises(RuntimeError, match=r"after 3 x 20 tries.*start_scale or fill_solid_fraction"):
+        sbl.place(grains, shapes, (0, 0, 0), (1, 1, 0.6), 1.0, np.random.default_rng(1), tries=20, max_blocks=3,
+                  progress=False)
+    with pytest.raises(ValueError, match="tries = 0"):
+        sbl.place(grains, shapes, (0, 0, 0), (1, 1, 1), 1.0, np.random.default_rng(1), tries=0)
