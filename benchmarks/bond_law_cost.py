@@ -6,6 +6,11 @@ Run:  scripts/yade -n -x benchmarks/bond_law_cost.py [side] [steps] [repeats] [s
       scenes: a comma-separated subset of ParallelBond,CohesionMoment,ParallelBond/ScGeom that
       includes CohesionMoment; OMP threads as given to YADE with -j)
 
+Each scene is built once, in a YADE scene of its own (O.addScene), and the timed blocks of
+`steps` steps alternate between the scenes, the order rotating from one repeat to the next:
+the blocks of one repeat run seconds apart, so that a drift of the machine's speed (by up
+to 2 x from one minute to the next on a shared virtual machine) cancels in their ratio.
+
 Both scenes are the same square lattice of touching 1 mm spheres, bonded to their four
 neighbours, with the same seeded random velocities; only the material, Ip2 and Law2 differ.
 The figure compared is the InteractionLoop time per bonded interaction per step: geometry
@@ -41,7 +46,7 @@ OWN_GEOMETRY = "ParallelBond/ScGeom"
 
 
 def build(kind):
-    O.reset()
+    """Build the sheet of `kind` in the current scene; returns its number of bonds."""
     if kind.startswith("ParallelBond"):
         mat = materials.make_material(materials.GEOGRID)
         ip2 = Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys(setBondsNow=True)
@@ -72,16 +77,16 @@ def build(kind):
     return n
 
 
-def measure(kind):
-    n = build(kind)
-    O.run(20, True)  # warm-up
-    O.timingEnabled = True
+def timed_block(kind):
+    """ns of InteractionLoop per bond and step over `steps` steps of the scene of `kind`."""
+    O.switchToScene(scene_of[kind])
     loop = O.engines[2]
+    O.timingEnabled = True
     t0, wall0 = loop.execTime, time.time()
     O.run(steps, True)
     ns = loop.execTime - t0
     O.timingEnabled = False
-    return n, ns / (n * steps), time.time() - wall0
+    return ns / (bonds[kind] * steps), time.time() - wall0
 
 
 print(f"bond-law cost: {side}x{side} = {side * side} spheres, {steps} steps, {repeats} repeats, "
@@ -94,13 +99,24 @@ if "CohesionMoment" not in chosen or any(k not in SCENES for k in chosen):
     sys.exit(f"bond_law_cost.py: scenes {sys.argv[4]!r}: expected a comma-separated subset of {','.join(SCENES)} "
              "that includes CohesionMoment")
 times = {k: [] for k in SCENES if k in chosen}
+scene_of, bonds = {}, {}
+for n, kind in enumerate(times):
+    scene_of[kind] = O.addScene() if n else 0
+    O.switchToScene(scene_of[kind])
+    bonds[kind] = build(kind)
+    O.run(20, True)  # warm-up
 for rep in range(repeats):
     # Rotate which law runs first, so that a drift of the machine's speed does not favour one.
     order = list(times)[rep % len(times):] + list(times)[:rep % len(times)]
     for kind in order:
-        n, per, wall = measure(kind)
+        per, wall = timed_block(kind)
         times[kind].append(per)
-        print(f"  repeat {rep}: {kind:19s} {n} bonds, InteractionLoop {per:7.1f} ns per bond-step, wall {wall:.2f} s")
+        print(f"  repeat {rep}: {kind:19s} {bonds[kind]} bonds, InteractionLoop {per:7.1f} ns per bond-step, wall {wall:.2f} s")
+for kind in times:  # the sheets must still hold every bond, or the per-bond figures are off
+    O.switchToScene(scene_of[kind])
+    left = sum(1 for i in O.interactions if i.isReal)
+    if left != bonds[kind]:
+        sys.exit(f"bond_law_cost.py: {kind}: {left} interactions left of {bonds[kind]} bonds: expected all intact")
 for stat, f in (("best", min), ("median", statistics.median)):
     coh = f(times["CohesionMoment"])
     if "ParallelBond" in times:
@@ -111,7 +127,7 @@ for stat, f in (("best", min), ("median", statistics.median)):
         own = f(times[OWN_GEOMETRY])
         print(f"{stat:6s} of {repeats}: ParallelBond on ScGeom {own:7.1f} ns; ratio to CohesionMoment on ScGeom6D "
               f"({coh:7.1f} ns) {own / coh:.3f}")
-# Each repeat's runs are back to back, so their ratio shares the machine's state of the moment.
+# Each repeat's blocks run back to back, so their ratio shares the machine's state of the moment.
 for k in [k for k in times if k != "CohesionMoment"]:
     paired = sorted(p / c for p, c in zip(times[k], times["CohesionMoment"]))
     print(f"paired ratios {k} / CohesionMoment (per repeat): median {statistics.median(paired):.3f}, "
