@@ -274,17 +274,22 @@ def place(grains, shapes, lo, hi, scale, rng, tries=200, slab=None, max_blocks=5
 
     for i in np.argsort(-radii):
         r = radii[i]
+        found = None
         for block in range(max_blocks):
-            cands = rng.uniform(lo + r, hi - r, size=(tries, 3))
-            c, key = next(((c, k) for c in cands for k in (free(c, r),) if k), (None, None))
-            if c is not None:
+            for c in rng.uniform(lo + r, hi - r, size=(tries, 3)):
+                key = free(c, r)
+                if key:
+                    found = c, key
+                    break
+            if found:
                 break
-        if c is None:
+        if not found:
             raise RuntimeError(f"could not place grain {i} (bounding radius {r * 1e3:.2f} mm) after {max_blocks} x "
                                f"{tries} tries: the cloud is too dense for random sequential addition; lower the "
                                "preset's start_scale or fill_solid_fraction")
         if block and progress:
             print(f"  placing: grain {i} (bounding radius {r * 1e3:.2f} mm) needed {block + 1} x {tries} tries", flush=True)
+        c, key = found
         centres[i] = c
         out[i] = (c, _random_rotation(rng))
         buckets.setdefault(key, []).append(i)
