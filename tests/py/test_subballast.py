@@ -212,3 +212,17 @@ def test_placement_that_cannot_succeed_names_what_to_change():
                   progress=False)
     with pytest.raises(ValueError, match="tries = 0"):
         sbl.place(grains, shapes, (0, 0, 0), (1, 1, 1), 1.0, np.random.default_rng(1), tries=0)
+
+
+def test_quick_sample_of_seed_4_is_placed(capsys):
+    # one of its grains finds no room among its first 200 candidates (the sample could not be
+    # made before further blocks were drawn); the grain is reported
+    O.reset()
+    box = sb.build_box()
+    s = sbl.build_sample(box, sbl.preset("quick"), seed=4, stop_after="place")
+    assert "needed 2 x 200 tries" in capsys.readouterr().out
+    g = box.geometry
+    for cid in s.clump_ids:   # every sphere of every grain inside the box
+        for m in O.bodies[cid].shape.members.keys():
+            p, r = O.bodies[m].state.pos, O.bodies[m].shape.radius
+            assert all(r - 1e-12 <= p[k] <= hi - r + 1e-12 for k, hi in enumerate((g.length_m, g.width_m, g.height_m)))
