@@ -262,6 +262,7 @@ def place(grains, shapes, lo, hi, scale, rng, tries=200, slab=None, max_blocks=5
     offsets = [(dx, dy, dz) for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1)]
 
     def free(c, r):
+        """The bucket of centre c if a grain of radius r fits there, else False."""
         if slab is not None and c[2] + r > slab[0] and c[2] - r < slab[1]:
             return False
         key = tuple(np.minimum(((c - lo) / cell).astype(int), dims - 1))
