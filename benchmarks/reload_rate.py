@@ -19,7 +19,7 @@ import time
 from yade import O
 from yade.wrapper import PyRunner
 
-from yade_geogrid import bonds, campaign, shearbox as sb
+from yade_geogrid import campaign, shearbox as sb
 
 run_dir = sys.argv[1]
 blocks = int(sys.argv[2]) if len(sys.argv) > 2 else 40
@@ -34,7 +34,7 @@ box = sb.load_scene(os.path.join(run_dir, "checkpoint.yade.gz"))
 
 def set_up():
     O.engines = [e for e in O.engines if not isinstance(e, PyRunner)]
-    sb.shear_engines(bonds.labelled("servo"), velocity, case.servo_integral_steps)
+    sb.shear_engines(sb.find_servo(), velocity, case.servo_integral_steps)
     sb.set_shear_velocity(box, velocity)
 
 

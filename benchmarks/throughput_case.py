@@ -183,7 +183,7 @@ def main(case, args):
         with open(os.path.join(args["sample"], "state.json")) as fh:
             preset = subballast.preset(json.load(fh)["case"]["preset"])
         box = sb.load_scene(args["scene"])
-        servo = [e for e in O.engines if e.__class__.__name__ == "NormalStressServo"][0]
+        servo = sb.find_servo()
         v = sb.quasi_static_velocity(args["density_kg_m3"], servo.targetStress, preset.shear_inertial_number)
         # the engines of the campaign's shear (campaign.run_shear -> shearbox.shear)
         sb.shear_engines(servo, v, damping=preset.shear_damping)

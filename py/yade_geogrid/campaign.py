@@ -216,7 +216,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
     csv_path = os.path.join(out_dir, "results.csv")
     if state.get("checkpoint"):
         box = sb.load_scene(os.path.join(out_dir, "checkpoint.yade.gz"))
-        servo = [e for e in O.engines if e.__class__.__name__ == "NormalStressServo"][0]
+        servo = sb.find_servo()
         rec = sb.ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=case.normal_stress_Pa,
                                fresh=False, **state["recorder"])
         # rows written after the checkpoint are written again from it

@@ -144,6 +144,16 @@ def normal_stress_servo(box: ShearBox, stress_Pa: float, gain: float = 0.5, max_
                              maxVelocity=max_velocity_m_s, label=label)
 
 
+def find_servo():
+    """The scene's NormalStressServo: the one engine of that class in O.engines, whatever its
+    label (e.g. of a scene loaded with load_scene). LookupError if there is none or several."""
+    found = [e for e in O.engines if isinstance(e, NormalStressServo)]
+    if len(found) != 1:
+        raise LookupError(f"O.engines holds {len(found)} NormalStressServo engines: expected exactly one "
+                          "(build the shear engines with shearbox.shear_engines)")
+    return found[0]
+
+
 #: integral window of the servo while shearing (NormalStressServo.integralWindow): a dense
 #: sample dilating at a large fraction of the shear velocity needs the plate to rise at that
 #: speed v, for which the proportional servo lags by v / G = v Σkn dt / (α A) - several

@@ -112,7 +112,7 @@ def test_the_servo_integral_window_reaches_the_shear_and_old_runs_read_as_the_de
     from yade import O
     out = tiny_run[1]
     sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
-    servo = [e for e in O.engines if e.__class__.__name__ == "NormalStressServo"][0]
+    servo = sb.find_servo()
     assert servo.integralSteps == CASE.servo_integral_steps == 100
     # a state saved before the field existed is read with its default (400), so it is not
     # taken for this case's run (100): refused before any step

@@ -38,7 +38,19 @@ def consolidated(tmp_path_factory):
 
 def load(path):
     box = sb.load_scene(path)
-    return box, bonds.labelled("servo")
+    return box, sb.find_servo()
+
+
+def test_find_servo_finds_the_one_servo_whatever_its_label(consolidated):
+    box, servo = load(consolidated[0])
+    servo.label = "plate_servo"
+    assert sb.find_servo().label == "plate_servo"
+    O.engines = [e for e in O.engines if not isinstance(e, NormalStressServo)]
+    with pytest.raises(LookupError, match="0 NormalStressServo engines: expected exactly one"):
+        sb.find_servo()
+    O.engines = O.engines + [sb.normal_stress_servo(box, TARGET), sb.normal_stress_servo(box, TARGET)]
+    with pytest.raises(LookupError, match="2 NormalStressServo engines"):
+        sb.find_servo()
 
 
 def plate_stress_from_forces(box, servo):
