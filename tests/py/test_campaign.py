@@ -109,7 +109,6 @@ def test_another_case_in_the_same_directory_is_refused(tiny_run):
 
 
 def test_the_servo_integral_window_reaches_the_shear_and_old_runs_read_as_the_default(tiny_run, tmp_path):
-    from yade import O
     out = tiny_run[1]
     sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
     servo = sb.find_servo()
