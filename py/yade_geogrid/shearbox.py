@@ -150,7 +150,7 @@ def find_servo():
     found = [e for e in O.engines if isinstance(e, NormalStressServo)]
     if len(found) != 1:
         raise LookupError(f"O.engines holds {len(found)} NormalStressServo engines: expected exactly one "
-                          "(build the shear engines with shearbox.shear_engines)")
+                          "(shearbox.engines(box, shearbox.normal_stress_servo(...)) puts one in)")
     return found[0]
 
 
