@@ -165,14 +165,18 @@ def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True
 def add_fabric_recorder(box, csv_path, velocity_m_s):
     """The shear test's fabric recorder (micromechanics.fabric_recorder: one row per mm of
     shear at `velocity_m_s` [m/s], shear strain from the moving half's travel over the box
-    length) to `csv_path`, before the integrator; none is added when the scene has one
-    labelled "fabric" already (a test resumed from its checkpoint)."""
+    length) to `csv_path`, before the integrator. A scene that has one labelled "fabric"
+    already (a test resumed from its checkpoint) keeps it, pointed at `csv_path`: the path
+    it was saved with is that of the directory the checkpoint was written in, which a
+    checkpoint copied or moved elsewhere must not write to."""
     from yade import O
     from . import bonds, micromechanics as mm
     if not velocity_m_s > 0:
         raise ValueError(f"shear velocity = {velocity_m_s} m/s is invalid: expected > 0")
-    if any(getattr(e, "label", "") == "fabric" for e in O.engines):
-        return
+    for e in O.engines:
+        if getattr(e, "label", "") == "fabric":
+            e.file = str(csv_path)
+            return
     steps_per_mm = max(1, int(1e-3 / (velocity_m_s * O.dt)))
     bonds.insert_before_integrator(mm.fabric_recorder(csv_path, steps_per_mm, strain=(box.moving[0], box.geometry.length_m)))
 

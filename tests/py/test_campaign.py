@@ -125,6 +125,24 @@ def test_the_servo_integral_window_reaches_the_shear_and_old_runs_read_as_the_de
         campaign.run_shear(CASE, str(old), preset=SMALL, geometry=SMALL_BOX, progress=False)
 
 
+def test_a_resumed_checkpoint_records_its_fabric_where_it_is_resumed(tiny_run, tmp_path):
+    """A checkpoint copied to another directory and resumed there must append its fabric rows
+    there, not to the file of the directory it was saved in."""
+    from yade import O
+    out = tiny_run[1]
+    box = sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
+    saved = [e for e in O.engines if getattr(e, "label", "") == "fabric"]
+    assert len(saved) == 1 and os.path.dirname(os.path.abspath(saved[0].file)) == os.path.abspath(out)
+    moved = str(tmp_path / "fabric.csv")
+    campaign.add_fabric_recorder(box, moved, 0.01)
+    fabric = [e for e in O.engines if getattr(e, "label", "") == "fabric"]
+    assert len(fabric) == 1 and fabric[0].file == moved
+    before = open(os.path.join(out, "fabric.csv")).read()
+    fabric[0]()
+    assert open(os.path.join(out, "fabric.csv")).read() == before
+    assert len(open(moved).read().splitlines()) == 2   # its header and one row
+
+
 def test_paper_cases_and_their_batch_table(tmp_path):
     cases = campaign.paper_cases("quick", 3)
     assert len(cases) == 30 and len({c.name for c in cases}) == 30
