@@ -25,6 +25,7 @@ per bond for the whole stack of each law.
 """
 import math
 import random
+import statistics
 import sys
 import time
 
@@ -36,7 +37,7 @@ from yade.wrapper import (Bo1_Sphere_Aabb, CohFrictMat, ForceResetter, Ig2_Spher
                           Law2_ScGeom6D_CohFrictPhys_CohesionMoment,
                           Law2_ScGeom6D_ParallelBondPhys_ParallelBond, NewtonIntegrator)
 
-from yade_geogrid import materials
+from yade_geogrid import machine, materials
 
 side = int(sys.argv[1]) if len(sys.argv) > 1 else 100
 steps = int(sys.argv[2]) if len(sys.argv) > 2 else 300
@@ -90,8 +91,7 @@ def timed_block(kind):
 
 
 print(f"bond-law cost: {side}x{side} = {side * side} spheres, {steps} steps, {repeats} repeats, "
-      f"{O.numThreads} OpenMP thread(s)")
-import statistics
+      f"{O.numThreads} OpenMP thread(s), on {machine.describe()}")
 
 SCENES = ("ParallelBond", "CohesionMoment", OWN_GEOMETRY)
 chosen = sys.argv[4].split(",") if len(sys.argv) > 4 else list(SCENES)

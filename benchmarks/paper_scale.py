@@ -30,7 +30,7 @@ import os
 import sys
 from statistics import median
 
-from yade_geogrid import estimate, subballast
+from yade_geogrid import estimate, machine, subballast
 
 here = os.path.dirname(os.path.abspath(sys.argv[0]))   # under `yade -x`, __file__ is yade's own
 out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "results", "paper_scale")
@@ -74,7 +74,7 @@ for c in counts:
 
 eff = two_thread_efficiency()
 soft = math.sqrt(10)
-lines = ["# Paper-scale shear test: cost and levers", "",
+lines = ["# Paper-scale shear test: cost and levers", "", f"Machine: {machine.describe()}.", "",
          f"`scripts/yade -j1 -n -x benchmarks/paper_scale.py {out} {','.join(counts)} {budget_h:g}`. Each row is "
          "estimate.paper_cost on the paper preset (the full box counted, a sub-volume built and timed at 1 thread, "
          "extrapolated linearly in the number of spheres); wall-clock figures of a shared machine. Hours are those of "

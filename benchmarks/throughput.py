@@ -40,6 +40,8 @@ import subprocess
 from statistics import median
 import sys
 
+from yade_geogrid import machine
+
 here = os.path.dirname(os.path.abspath(sys.argv[0]))   # under `yade -x`, __file__ is yade's own
 root = os.path.dirname(here)
 
@@ -159,9 +161,8 @@ def main():
 
 
 def write_report(results, scaling, a, path):
-    cpu = os.cpu_count()
     out = ["# Throughput", "", f"`scripts/yade -n -x benchmarks/throughput.py --sample {a.sample} --steps {a.steps} "
-           f"--blocks {a.blocks} --rounds {a.rounds} --threads {a.threads} --radii-mm {a.radii_mm}` on {cpu} cores. "
+           f"--blocks {a.blocks} --rounds {a.rounds} --threads {a.threads} --radii-mm {a.radii_mm}` on {machine.describe()}. "
            "Wall-clock figures: each the fastest block of one run (the same block of steps takes up to twice as long "
            "from one minute to the next on this shared virtual machine); the shear test's stacks were run in the "
            "order a b b a ..., and their ratio is the median of the rounds' ratios.", "",

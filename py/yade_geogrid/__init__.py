@@ -14,6 +14,7 @@ Law2_ScGeom6D_ParallelBondPhys_ParallelBond. This package holds the Python side:
   of a union of spheres; ``gradation``: the grading curve and mass-based size draws;
 - ``subballast``: sample generation, compaction and relaxation in the box;
 - ``estimate``: memory and cost of a full-size sample from a measured sub-volume;
+  ``machine``: the processor a benchmark ran on, for its report;
 - ``grids``: the BG1, BG2 and TG3 geogrid sheets as bonded spheres and their installation
   in the box; ``tensile``: their DEM tensile test and bond-stiffness calibration;
 - ``plots``: figures (PNG) from the CSV records; ``cli``: the command line (scripts/geogrid).
