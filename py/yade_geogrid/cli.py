@@ -7,8 +7,15 @@ import sys
 import time
 
 
+def _number(s, kind):
+    try:
+        return kind(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{s!r} is not {'an integer' if kind is int else 'a number'}") from None
+
+
 def _positive_int(s):
-    v = int(s)
+    v = _number(s, int)
     if v < 1:
         raise argparse.ArgumentTypeError(f"{s} is invalid: expected an integer >= 1")
     return v
@@ -149,22 +156,26 @@ def cmd_report(a):
     return 0
 
 
-def _grid_name(s):
-    from . import grids
-    if s not in grids.GRIDS:
-        raise argparse.ArgumentTypeError(f"{s!r} is unknown: expected one of {', '.join(sorted(grids.GRIDS))}")
-    return s
+def _grid_name(*extra):
+    """An argparse type accepting the grids' names and the extra words given (e.g. "none")."""
+    def check(s):
+        from . import grids
+        choices = tuple(extra) + tuple(sorted(grids.GRIDS))
+        if s not in choices:
+            raise argparse.ArgumentTypeError(f"{s!r} is unknown: expected one of {', '.join(choices)}")
+        return s
+    return check
 
 
 def _positive_float(s):
-    v = float(s)
+    v = _number(s, float)
     if not v > 0:
         raise argparse.ArgumentTypeError(f"{s} is invalid: expected a number > 0")
     return v
 
 
 def _non_negative_float(s):
-    v = float(s)
+    v = _number(s, float)
     if not v >= 0:
         raise argparse.ArgumentTypeError(f"{s} is invalid: expected a number >= 0")
     return v
@@ -182,18 +193,18 @@ def parser():
                         "per step from a measured sub-volume")
     s.set_defaults(fn=cmd_sample)
     g = sub.add_parser("grid", help="build a geogrid sheet for the box: counts, apertures, open area, top view")
-    g.add_argument("--grid", required=True, type=_grid_name, help="BG1, BG2 or TG3")
+    g.add_argument("--grid", required=True, type=_grid_name(), help="BG1, BG2 or TG3")
     g.add_argument("--out", required=True, help="output directory (created if needed)")
     g.add_argument("--uncalibrated", action="store_true", help="Table 2's bond stiffness instead of the calibrated one")
     g.set_defaults(fn=cmd_grid)
     t = sub.add_parser("tensile", help="DEM tensile test of a geogrid to failure: curve CSV, PNG, summary")
-    t.add_argument("--grid", required=True, type=_grid_name, help="BG1, BG2 or TG3")
+    t.add_argument("--grid", required=True, type=_grid_name(), help="BG1, BG2 or TG3")
     t.add_argument("--out", required=True, help="output directory (created if needed)")
     t.add_argument("--strain-rate", type=_positive_float, default=10.0, help="strain rate [1/s] (default 10)")
     t.add_argument("--uncalibrated", action="store_true", help="Table 2's bond stiffness instead of the calibrated one")
     t.set_defaults(fn=cmd_tensile)
     c = sub.add_parser("calibrate", help="calibrate the bond stiffness of a grid to Table 1's tension at 5 %% strain")
-    c.add_argument("--grid", required=True, type=lambda s: s if s == "all" else _grid_name(s), help="BG1, BG2, TG3 or all")
+    c.add_argument("--grid", required=True, type=_grid_name("all"), help="BG1, BG2, TG3 or all")
     c.add_argument("--out", required=True, help="output directory (created if needed)")
     c.add_argument("--strain-rate", type=_positive_float, default=10.0, help="strain rate [1/s] (default 10)")
     c.add_argument("--tolerance", type=_positive_float, default=0.01, help="relative tolerance on T(5 %%) (default 0.01)")
@@ -201,12 +212,12 @@ def parser():
     c.set_defaults(fn=cmd_calibrate)
     h = sub.add_parser("shear", help="one direct shear test (sample, grid, normal stress, 30 mm of shear); "
                                      "resumes an interrupted run in the same --out")
-    h.add_argument("--grid", default="TG3", type=lambda s: s if s == "none" else _grid_name(s),
+    h.add_argument("--grid", default="TG3", type=_grid_name("none"),
                    help="none, BG1, BG2 or TG3 (default TG3)")
     h.add_argument("--normal-stress", type=_positive_float, default=6.7e3, help="normal stress [Pa] (default 6700)")
     h.add_argument("--preset", default="quick", help="sample preset: quick (default) or paper")
     h.add_argument("--seed", type=_positive_int, default=1, help="random seed (default 1)")
-    h.add_argument("--friction", type=float, default=None, help="grain friction mu (default Table 3's 0.85)")
+    h.add_argument("--friction", type=_non_negative_float, default=None, help="grain friction mu (default Table 3's 0.85)")
     h.add_argument("--distance", type=_positive_float, default=30.0, help="shear displacement [mm] (default 30)")
     h.add_argument("--velocity", type=_positive_float, default=None,
                    help="shear velocity [m/s] (default: the preset's inertial number, 1e-3)")

@@ -36,13 +36,30 @@ def test_launcher_passes_the_exit_status(tmp_path):
     assert bad.returncode == 2 and "unknown" in bad.stderr
 
 
-@pytest.mark.parametrize("command", ["grid", "tensile", "calibrate"])
-def test_unknown_grid_lists_the_valid_ones(tmp_path, capsys, command):
+@pytest.mark.parametrize("command, extra", [("grid", None), ("tensile", None), ("calibrate", "all"), ("shear", "none")])
+def test_unknown_grid_lists_the_valid_ones(tmp_path, capsys, command, extra):
     with pytest.raises(SystemExit) as e:
         cli.main([command, "--grid", "BG4", "--out", str(tmp_path)])
     assert e.value.code == 2
     err = capsys.readouterr().err
     assert "'BG4'" in err and all(n in err for n in ("BG1", "BG2", "TG3"))
+    # the extra word a command accepts is named too, and one it does not accept is not
+    assert (extra in err) if extra else not any(w in err for w in ("none", "all"))
+
+
+@pytest.mark.parametrize("option, value, kind", [("--normal-stress", "6.7kPa", "a number"), ("--seed", "one", "an integer"),
+                                                 ("--friction", "high", "a number")])
+def test_a_value_that_is_not_a_number_is_named(tmp_path, capsys, option, value, kind):
+    with pytest.raises(SystemExit) as e:
+        cli.main(["shear", "--grid", "none", option, value, "--out", str(tmp_path)])
+    assert e.value.code == 2
+    assert f"{option}: {value!r} is not {kind}" in capsys.readouterr().err
+
+
+def test_negative_friction_is_refused(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        cli.main(["shear", "--grid", "none", "--friction", "-0.1", "--out", str(tmp_path)])
+    assert "-0.1 is invalid: expected a number >= 0" in capsys.readouterr().err
 
 
 def test_non_positive_strain_rate_is_refused(tmp_path, capsys):
