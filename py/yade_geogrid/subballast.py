@@ -444,13 +444,6 @@ def sieve_sizes_from_scene(clump_ids):
     return np.array(out)
 
 
-def _progress_printer(label, t0):
-    def show(it, stress, ub):
-        print(f"  {label}: step {it}  plate stress {stress / 1e3:7.2f} kPa  unbalanced {ub:.3f}  "
-              f"{time.time() - t0:6.0f} s", flush=True)
-    return show
-
-
 def release_grid(inst, mass_scale=None):
     """Let the grid of Installation `inst`, held still through the soft stages, move: its
     spheres become dynamic (at rest, the secured ones held horizontally) with their mass and
