@@ -336,7 +336,7 @@ class ShearRecorder:
                    plate_displacement_mm=dplate * 1e3, normal_strain=dplate / self.height0_m,
                    moving_half_force_N=drive, plate_force_N=plate, iteration=O.iter, time_s=O.time)
         with open(self.path, "a", newline="") as fh:
-            csv.writer(fh).writerow(f"{row[n]:.9g}" for n, _ in RECORD_COLUMNS)
+            csv.writer(fh, lineterminator="\n").writerow(f"{row[n]:.9g}" for n, _ in RECORD_COLUMNS)
             fh.flush()
         self.rows.append(row)
         self.last_m = dh

@@ -185,6 +185,9 @@ def test_record_csv_has_units_and_appends(consolidated, tmp_path):
     assert header == [n for n, _ in sb.RECORD_COLUMNS]
     assert len(lines) == 4
     assert len(sb.read_record(out)) == 2
+    with open(out, "rb") as fh:
+        raw = fh.read()
+    assert b"\r" not in raw and raw.count(b"\n") == 4     # one line ending (LF) for header and rows alike
 
 
 def test_inertial_number_formula_and_warning(capsys):
