@@ -1,9 +1,10 @@
 """Engines and helpers for assemblies of spheres joined by parallel bonds."""
 from yade import O
 from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, ForceResetter, Ig2_Box_Sphere_ScGeom,
-                          Ig2_Sphere_Sphere_ScGeom, InsertionSortCollider, InteractionLoop,
+                          Ig2_Sphere_Sphere_ScGeom, InteractionLoop,
                           Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys,
-                          Law2_ScGeom6D_ParallelBondPhys_ParallelBond, NewtonIntegrator)
+                          Law2_ScGeom6D_ParallelBondPhys_ParallelBond, NewtonIntegrator,
+                          VerletInsertionSortCollider)
 
 
 def engines(damping=0.0, gravity=(0, 0, 0), extra=()):
@@ -13,11 +14,17 @@ def engines(damping=0.0, gravity=(0, 0, 0), extra=()):
     gravity   [m/s^2]
     extra     engines inserted between the interaction loop and the integrator
     Geometry, physics and law functors are labelled ``ig2ss``, ``ip2pb``, ``law2pb``; the
-    sphere bounding functor ``bo1s``.
+    sphere bounding functor ``bo1s``; the collider ``collider``.
+
+    The collider is this package's VerletInsertionSortCollider: YADE's InsertionSortCollider
+    that keeps out of the interaction container the sphere pairs whose boxes overlap but
+    which cannot touch before it runs again (the same contacts and forces, fewer pairs for
+    the interaction loop to visit). In a scene of one's own, use it wherever
+    InsertionSortCollider would go, with the same arguments.
     """
     return [
         ForceResetter(),
-        InsertionSortCollider([Bo1_Sphere_Aabb(label="bo1s"), Bo1_Box_Aabb()], label="collider"),
+        VerletInsertionSortCollider([Bo1_Sphere_Aabb(label="bo1s"), Bo1_Box_Aabb()], label="collider"),
         InteractionLoop(
             [Ig2_Sphere_Sphere_ScGeom(label="ig2ss"), Ig2_Box_Sphere_ScGeom()],
             [Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys(label="ip2pb")],
@@ -74,3 +81,4 @@ def labelled(label):
                 if f.label == label:
                     return f
     raise LookupError(f"no engine or functor labelled '{label}' in O.engines; build them with bonds.engines()")
+

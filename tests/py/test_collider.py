@@ -1,0 +1,199 @@
+"""VerletInsertionSortCollider against YADE's InsertionSortCollider on the same scenes: the
+same real interactions and the same forces at every compared step, with fewer potential
+interactions for the interaction loop to visit.
+
+Both runs loop over the interactions sorted by their ids (InteractionLoop.
+loopOnSortedInteractions), so that the forces on each body are summed in the same order
+whatever the order in which the colliders put interactions into the container: the two runs
+are then identical to the last bit, and any contact the new collider missed, or created late,
+would show as a difference.
+"""
+import math
+
+import numpy as np
+import pytest
+from yade import O, utils
+from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, InsertionSortCollider, InteractionLoop,
+                          VerletInsertionSortCollider)
+
+from yade_geogrid import bonds, materials, shearbox as sb
+
+
+def swap_collider(cls, **attrs):
+    """Replace the engine labelled 'collider' by a new `cls` with the same bound functors
+    (and `attrs`)."""
+    eng = list(O.engines)
+    k = [i for i, e in enumerate(eng) if getattr(e, "label", "") == "collider"][0]
+    eng[k] = cls([Bo1_Sphere_Aabb(label="bo1s"), Bo1_Box_Aabb()], label="collider", **attrs)
+    O.engines = eng
+    return eng[k]
+
+
+def sorted_loop():
+    for e in O.engines:
+        if isinstance(e, InteractionLoop):
+            e.loopOnSortedInteractions = True
+
+
+def snapshot():
+    """Real interactions (ids, normal and shear force) and every body's position and velocity."""
+    real = sorted((i.id1, i.id2, tuple(i.phys.normalForce), tuple(i.phys.shearForce))
+                  for i in O.interactions if i.isReal)
+    bodies = [(tuple(b.state.pos), tuple(b.state.vel)) for b in O.bodies]
+    return real, bodies
+
+
+def run_both(build, steps, every, **collider_attrs):
+    """Build the scene twice, once with each collider, run `steps` steps and compare the
+    snapshots every `every` steps. Returns (per-run mean interaction count, the new collider,
+    the snapshots)."""
+    records, counts, last = {}, {}, None
+    for cls in (InsertionSortCollider, VerletInsertionSortCollider):
+        O.reset()
+        build()
+        collider = swap_collider(cls, **collider_attrs)
+        sorted_loop()
+        snaps, n = [], []
+        for _ in range(steps // every):
+            O.run(every, True)
+            snaps.append(snapshot())
+            n.append(len(O.interactions))
+        records[cls.__name__], counts[cls.__name__], last = snaps, float(np.mean(n)), collider
+    a, b = records["InsertionSortCollider"], records["VerletInsertionSortCollider"]
+    for k, (sa, sb_) in enumerate(zip(a, b)):
+        ra, rb = sa[0], sb_[0]
+        assert [r[:2] for r in ra] == [r[:2] for r in rb], f"real interactions differ at step {(k + 1) * every}"
+        assert ra == rb, f"contact forces differ at step {(k + 1) * every}"
+        assert sa[1] == sb_[1], f"body states differ at step {(k + 1) * every}"
+    return counts, last, b
+
+
+def clump_sample(n_side=5, n_layers=6, seed=3):
+    """Clumps of three overlapping spheres (2.5-3.5 mm) on a jittered lattice in a small
+    split box, thrown about at up to 0.3 m/s under gravity, the lower half moving at 0.1 m/s:
+    grains falling, colliding, and then sheared, within 10,000 steps."""
+    rng = np.random.default_rng(seed)
+    g = sb.BoxGeometry(length_m=0.06, width_m=0.06, height_m=0.04, headroom_m=0.05)
+    box = sb.build_box(g)
+    params = materials.SUBBALLAST.replace(kn_N_m=1e6, ks_N_m=5e5)
+    mat = O.materials.append(materials.make_material(params, label="grains"))
+    pitch = g.length_m / n_side
+    for i in range(n_side):
+        for j in range(n_side):
+            for k in range(n_layers):
+                c = np.array([(i + 0.5) * pitch, (j + 0.5) * pitch, 0.006 + k * pitch]) + rng.uniform(-1e-3, 1e-3, 3)
+                axis = rng.normal(size=3)
+                axis /= np.linalg.norm(axis)
+                other = np.cross(axis, rng.normal(size=3))
+                other /= np.linalg.norm(other)
+                r = rng.uniform(2.5e-3, 3.5e-3, 3)
+                centres = [c, c + 0.8 * (r[0] + r[1]) / 2 * axis, c + 0.8 * (r[0] + r[2]) / 2 * other]
+                cid, _ = O.bodies.appendClumped([utils.sphere(tuple(x), float(rr), material=mat)
+                                                 for x, rr in zip(centres, r)])
+                O.bodies[cid].state.vel = tuple(rng.uniform(-0.3, 0.3, 3))
+    O.engines = bonds.engines(damping=0.0, gravity=(0, 0, -9.81))
+    sb.set_shear_velocity(box, 0.1)
+    O.dt = 5e-6   # about 0.3 x the critical step of the lightest sphere on kn = 1e6 N/m
+
+
+def loaded_grid(n=16, r=1e-3):
+    """A 16 x 16 square sheet of bonded spheres (geogrid material, Table 2), its edge spheres
+    held, a 6 mm ball thrown at 0.3 m/s onto its middle from 1 mm above, under gravity."""
+    mat = O.materials.append(materials.make_material(materials.GEOGRID))
+    for i in range(n):
+        for j in range(n):
+            b = O.bodies.append(utils.sphere((2 * r * i, 2 * r * j, 0), r, material=mat))
+            if i in (0, n - 1) or j in (0, n - 1):
+                O.bodies[b].state.blockedDOFs = "xyzXYZ"
+    grains = O.materials.append(materials.make_material(materials.SUBBALLAST.replace(kn_N_m=1e6, ks_N_m=5e5)))
+    mid = r * (n - 1)
+    ball = O.bodies.append(utils.sphere((mid, mid, r + 1e-3 + 3e-3), 3e-3, material=grains))
+    O.engines = bonds.engines(damping=0.0, gravity=(0, 0, -9.81))
+    bonds.bond_all()
+    O.bodies[ball].state.vel = (0, 0, -0.3)
+    O.dt = 1e-6   # about 0.1 x the critical step of a grid sphere on its bonds
+
+
+def test_clump_sample_identical_to_yade_collider_over_10000_steps():
+    counts, collider, _ = run_both(clump_sample, 10_000, 100)
+    print("mean interactions", counts, "promoted", collider.nPromoted, "held back", collider.nHeldBack)
+    assert collider.nPromoted > 100 and collider.nHeldBack > 100   # both paths were exercised
+    # the container holds far fewer interactions: the loop visits fewer pairs
+    assert counts["VerletInsertionSortCollider"] < 0.6 * counts["InsertionSortCollider"], counts
+
+
+def test_loaded_bonded_grid_identical_to_yade_collider_over_10000_steps():
+    counts, collider, snaps = run_both(loaded_grid, 10_000, 250)
+    print("mean interactions", counts, "promoted", collider.nPromoted, "held back", collider.nHeldBack)
+    assert bonds.count_bonds() == 2 * 16 * 15   # every neighbour pair of the sheet, intact
+    ball = len(O.bodies) - 1
+    loaded = [k for k, (real, _) in enumerate(snaps) if any(ball in r[:2] for r in real)]
+    assert len(loaded) >= 3, loaded   # the ball pressed on the sheet at several compared steps
+    assert counts["VerletInsertionSortCollider"] <= counts["InsertionSortCollider"], counts
+
+
+def two_spheres_on_a_diagonal(speed):
+    """Two spheres of 1 mm whose boxes overlap while the spheres are 1.3 mm apart along a
+    body diagonal; sphere 1 moves towards sphere 0 at `speed` [m/s]."""
+    def build():
+        mat = O.materials.append(materials.make_material(materials.SUBBALLAST.replace(kn_N_m=1e5, ks_N_m=5e4)))
+        r = 1e-3
+        a = O.bodies.append(utils.sphere((0, 0, 0), r, material=mat))
+        d = 1.9e-3   # per axis: boxes (half-size r + sweep) overlap, centres sqrt(3) x 1.9 mm apart
+        b = O.bodies.append(utils.sphere((d, d, d), r, material=mat))
+        O.bodies[a].state.blockedDOFs = "xyzXYZ"
+        O.bodies[b].state.blockedDOFs = "xyzXYZ"
+        O.bodies[b].state.vel = tuple(-speed / math.sqrt(3) for _ in range(3))
+        O.engines = bonds.engines()
+        O.dt = 1e-6
+    return build
+
+
+def first_contact_and_forces(build, steps, cls, **attrs):
+    O.reset()
+    build()
+    collider = swap_collider(cls, **attrs)
+    history, first = [], None
+    for _ in range(steps):
+        O.step()
+        i = O.interactions[0, 1] if O.interactions.has(0, 1) else None
+        real = i is not None and i.isReal
+        if real and first is None:
+            first = O.iter
+        history.append(tuple(i.phys.normalForce) if real else None)
+    return first, history, collider
+
+
+def test_pair_approaching_from_a_box_overlap_touches_at_the_same_step():
+    build = two_spheres_on_a_diagonal(speed=0.5)
+    O.reset()
+    build()
+    c = swap_collider(VerletInsertionSortCollider, verletDist=5e-5)
+    O.step()
+    assert not O.interactions.has(0, 1) and c.nDeferred == 1   # boxes overlap, spheres out of reach
+    first_a, hist_a, _ = first_contact_and_forces(build, 3000, InsertionSortCollider, verletDist=5e-5)
+    first_b, hist_b, vc = first_contact_and_forces(build, 3000, VerletInsertionSortCollider, verletDist=5e-5)
+    # (sqrt(3) x 1.9 - 2) mm at 0.5 m/s and 1 us per step: contact after about 2,580 steps
+    assert first_a is not None and 2500 < first_a < 2700
+    assert first_b == first_a and hist_b == hist_a
+    assert vc.nPromoted == 1
+
+
+def test_bodies_moving_beyond_the_verlet_distance_every_step_are_not_missed():
+    # 0.2 mm per step against a Verlet distance of 0.01 mm: the sweep is left at every step,
+    # so the collider runs at every step (YADE's stride logic) and must still see the contact
+    build = two_spheres_on_a_diagonal(speed=200.0)
+    first_a, hist_a, ca = first_contact_and_forces(build, 12, InsertionSortCollider, verletDist=1e-5)
+    first_b, hist_b, cb = first_contact_and_forces(build, 12, VerletInsertionSortCollider, verletDist=1e-5)
+    assert first_a is not None and first_b == first_a and hist_b == hist_a
+    assert cb.numAction >= 10   # it ran at (nearly) every step
+
+
+def test_periodic_scene_is_refused_before_any_step():
+    O.periodic = True
+    O.cell.setBox(1, 1, 1)
+    O.bodies.append(utils.sphere((0.5, 0.5, 0.5), 0.1))
+    O.engines = bonds.engines()
+    O.dt = 1e-6
+    with pytest.raises(RuntimeError, match="periodic.*expected an aperiodic scene"):
+        O.step()
