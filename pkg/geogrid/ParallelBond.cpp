@@ -24,7 +24,18 @@ namespace {
 		p.cohesion         = m.pbCohesion;
 		p.pbFrictionAngle  = m.pbFrictionAngle;
 		p.momentFactor     = m.pbMomentFactor;
+		p.normalDampingRatio = m.normalDampingRatio;
+		p.shearDampingRatio  = m.shearDampingRatio;
 		return p;
+	}
+
+	// The mass with which a body resists a contact force [kg]: its clump's for a clump
+	// member; infinite for a body that is not dynamic or whose translations are blocked.
+	Real inertialMass(const Body* b, const Scene* scene)
+	{
+		if (b->isClumpMember()) b = Body::byId(b->clumpId, const_cast<Scene*>(scene)).get();
+		if (!b->isDynamic() || (b->state->blockedDOFs & State::DOF_XYZ) == State::DOF_XYZ) return std::numeric_limits<Real>::infinity();
+		return b->state->mass;
 	}
 
 
@@ -137,6 +148,12 @@ void Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys::go(
 	p->tangensOfFrictionAngle = std::tan(std::min(m1->frictionAngle, m2->frictionAngle));
 	p->frameNormal            = geom->normal;
 	p->prevOverlap            = geom->penetrationDepth;
+	p->normalDampingRatio     = std::max(m1->normalDampingRatio, m2->normalDampingRatio);
+	p->shearDampingRatio      = std::max(m1->shearDampingRatio, m2->shearDampingRatio);
+	if (p->normalDampingRatio > 0 || p->shearDampingRatio > 0)
+		p->effectiveMass = pb::effectiveMass(
+		        inertialMass(Body::byId(interaction->getId1(), scene).get(), scene),
+		        inertialMass(Body::byId(interaction->getId2(), scene).get(), scene));
 	if (bondable) bond(*p, *m1, *m2, *geom);
 	interaction->phys = p;
 }
@@ -171,14 +188,22 @@ bool Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(shared_ptr<IGeom>& ig, shar
 	const bool     periodic  = scene->isPeriodic;
 	const Vector3r pos2Shift = periodic ? scene->cell->intrShiftPos(I->cellDist) : Vector3r::Zero();
 	const Vector3r vel2Shift = periodic ? scene->cell->intrShiftVel(I->cellDist) : Vector3r::Zero();
-	const Vector3r dUs       = pb::shearIncrement(
-                s1->vel, s1->angVel, s1->pos, s2->vel + vel2Shift, s2->angVel, s2->pos + pos2Shift, geom->contactPoint, n, dt);
+	const Vector3r relVel    = pb::relativeVelocity(
+                s1->vel, s1->angVel, s1->pos, s2->vel + vel2Shift, s2->angVel, s2->pos + pos2Shift, geom->contactPoint);
+	const Vector3r dUs = pb::shearIncrement(relVel, n, dt);
 
-	// Linear part: no tension, Coulomb-capped incremental shear.
+	// Linear part: no tension, Coulomb-capped incremental shear; dashpots beside the springs.
 	const Real linearOverlap = overlap - phys->linearRefOverlap;
 	const Real linearFn      = pb::linearNormalForce(phys->linearKn, linearOverlap);
-	if (linearOverlap > 0) pb::updateLinearShear(phys->linearShearForce, dUs, phys->linearKs, linearFn, phys->tangensOfFrictionAngle);
-	else
+	Real       dashpotFn     = 0;
+	Vector3r   dashpotFs     = Vector3r::Zero();
+	if (linearOverlap > 0) {
+		const bool sliding = pb::updateLinearShear(phys->linearShearForce, dUs, phys->linearKs, linearFn, phys->tangensOfFrictionAngle);
+		if (phys->normalDampingRatio > 0)
+			dashpotFn = pb::dashpotNormalForce(pb::dashpotCoefficient(phys->normalDampingRatio, phys->effectiveMass, phys->linearKn), -n.dot(relVel));
+		if (phys->shearDampingRatio > 0 && !sliding)
+			dashpotFs = -pb::dashpotCoefficient(phys->shearDampingRatio, phys->effectiveMass, phys->linearKs) * (dUs / dt);
+	} else
 		phys->linearShearForce = Vector3r::Zero();
 
 	// Bond part.
@@ -210,8 +235,8 @@ bool Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(shared_ptr<IGeom>& ig, shar
 		}
 	}
 
-	phys->normalForce     = (linearFn + phys->pbNormalForce) * n;
-	phys->shearForce      = phys->linearShearForce + phys->pbShearForce;
+	phys->normalForce     = (linearFn + dashpotFn + phys->pbNormalForce) * n;
+	phys->shearForce      = phys->linearShearForce + dashpotFs + phys->pbShearForce;
 	const Vector3r force2 = phys->normalForce + phys->shearForce; // on body 2
 	// Torques: the force acts at the contact point; the bond moment acts on body 2 and its
 	// opposite on body 1. One addTorque per body.

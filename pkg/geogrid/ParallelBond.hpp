@@ -37,6 +37,8 @@ public:
 		((Real, pbCohesion, std::numeric_limits<Real>::infinity(), Attr::triggerPostLoad, "Bond cohesion c̄ [Pa] (≥ 0): shear strength is c̄ + σ tan φ̄ with σ = F̄n/Ā compressive. Default +inf."))
 		((Real, pbFrictionAngle, 0, Attr::triggerPostLoad, "Bond friction angle φ̄ [rad] in [0, π/2). 0 (default) gives a constant shear strength c̄ (PFC 4 / 2004 form)."))
 		((Real, pbMomentFactor, 1, Attr::triggerPostLoad, "Moment-contribution factor β̄ in [0, 1] of the peak bond stresses [-]. Default 1."))
+		((Real, normalDampingRatio, 0, Attr::triggerPostLoad, "Critical-damping ratio ζn in [0, 1] of a viscous dashpot beside the linear normal spring (PFC's linear model, dp_nratio) [-]: F = 2 ζn √(m kn) v_n, m the contact's effective mass, v_n the approach speed; a head-on impact rebounds with restitution e = exp(−π ζn / √(1 − ζn²)) (materials.damping_ratio(e) gives ζn for e). A contact takes the larger of its two bodies' values. The dashpot acts on the relative velocity of the bodies only, never on a body's absolute motion, and only while the linear part is in contact. Default 0 (none)."))
+		((Real, shearDampingRatio, 0, Attr::triggerPostLoad, "Critical-damping ratio ζs in [0, 1] of a viscous dashpot beside the linear shear spring [-]: F = −2 ζs √(m ks) v_s, v_s the tangential relative velocity at the contact point; off while the contact slides (Coulomb's limit then caps the spring's force alone). A contact takes the larger of its two bodies' values. Default 0 (none)."))
 		,
 		createIndex();,
 		.add_property("frictionAngle", &ParallelBondMat::getFrictionAngle, &ParallelBondMat::setFrictionAngle,
@@ -84,6 +86,9 @@ public:
 		((Vector3r, linearShearForce, Vector3r::Zero(), , "Shear force of the linear (frictional) part on body 2 [N]."))
 		((Vector3r, frameNormal, Vector3r::Zero(), , "Contact normal at the last update; the stored shear forces and bending moment are carried from it to the current normal [-]."))
 		((Real, prevOverlap, 0, , "Overlap (penetration depth) at the last update [m]; its increase drives the bond normal force."))
+		((Real, normalDampingRatio, 0, , "Critical-damping ratio of the normal dashpot of the linear part [-] (the larger of the two materials')."))
+		((Real, shearDampingRatio, 0, , "Critical-damping ratio of the shear dashpot of the linear part [-] (the larger of the two materials')."))
+		((Real, effectiveMass, 0, , "Effective mass m1 m2 / (m1 + m2) of the contact for its dashpots [kg]: a clump member counts with its clump's mass, a body that is not dynamic or whose translations are all blocked as infinitely heavy. Set when the contact is created (bonds.refresh_effective_masses() sets it anew after masses change)."))
 		((Real, linearRefOverlap, 0, , "Overlap at which the linear part carries no load [m]: the overlap of the pair when it was bonded (a bonded pair starts stress-free in both parts, as PFC's incremental linear mode; spheres of a grid may overlap by design), 0 for a pair never bonded. The linear normal force is k_n·max(overlap − linearRefOverlap, 0)."))
 		,
 		createIndex();,
@@ -125,7 +130,8 @@ public:
 	YADE_CLASS_BASE_DOC_ATTRS(Law2_ScGeom6D_ParallelBondPhys_ParallelBond, LawFunctor,
 		"Linear + parallel-bond contact law (PFC3D 'linearpbond'; Potyondy & Cundall 2004, Int. J. Rock Mech. Min. Sci. 41, "
 		"1329-1364; strength form of PFC 5, with c̄ + σ tan φ̄ shear strength). Linear part: F_n = k_n·max(overlap − overlap at bonding, 0) (:yref:`linearRefOverlap<ParallelBondPhys.linearRefOverlap>`), "
-		"incremental shear δF_s = −k_s δU_s capped by μF_n, no tension. Bond part (while pbState = 3), incrementally: "
+		"incremental shear δF_s = −k_s δU_s capped by μF_n, no tension; optional viscous dashpots beside both springs "
+		"(:yref:`normalDampingRatio<ParallelBondMat.normalDampingRatio>`, :yref:`shearDampingRatio<ParallelBondMat.shearDampingRatio>`). Bond part (while pbState = 3), incrementally: "
 		"ΔF̄n = k̄nĀΔUn, ΔF̄s = −k̄sĀΔUs, ΔM̄t = −k̄sJ̄Δθt, ΔM̄b = −k̄nĪΔθb with Δθ = (ω2 − ω1)Δt; the stored shear force and "
 		"bending moment are carried with the contact frame by exact rotations (objective under rigid-body motion). ΔUs is the "
 		"relative tangential displacement at the contact point from the bodies' velocities, spins and actual branch vectors "

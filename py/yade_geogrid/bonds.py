@@ -82,3 +82,42 @@ def labelled(label):
                     return f
     raise LookupError(f"no engine or functor labelled '{label}' in O.engines; build them with bonds.engines()")
 
+
+def _inertial_mass(b):
+    """The mass with which body b resists a contact force [kg]: its clump's for a clump
+    member, infinite for a body that is not dynamic or whose translations are blocked (as
+    the contact law's Ip2 counts it)."""
+    import math
+    if b.isClumpMember:
+        b = O.bodies[b.clumpId]
+    if not b.dynamic or all(c in b.state.blockedDOFs for c in "xyz"):
+        return math.inf
+    return b.state.mass
+
+
+def refresh_effective_masses():
+    """Set every contact's effectiveMass (its dashpots' mass) anew from the bodies' current
+    masses, after masses have changed (mass scaling, a grid released). Returns the number of
+    contacts updated (those with a dashpot)."""
+    import math
+    n = 0
+    for i in O.interactions:
+        ph = i.phys
+        if ph is None or not (getattr(ph, "normalDampingRatio", 0) > 0 or getattr(ph, "shearDampingRatio", 0) > 0):
+            continue
+        m1, m2 = _inertial_mass(O.bodies[i.id1]), _inertial_mass(O.bodies[i.id2])
+        if math.isinf(m1):
+            ph.effectiveMass = 0.0 if math.isinf(m2) else m2
+        else:
+            ph.effectiveMass = m1 if math.isinf(m2) else m1 * m2 / (m1 + m2)
+        n += 1
+    return n
+
+
+def dashpot_step_factor():
+    """sqrt(1 + zeta^2) - zeta for the largest dashpot ratio of the scene's materials: the
+    factor by which the dashpots shorten the critical time step (1 without dashpots)."""
+    from .materials import critical_step_factor
+    z = max([max(getattr(m, "normalDampingRatio", 0.0), getattr(m, "shearDampingRatio", 0.0)) for m in O.materials],
+            default=0.0)
+    return critical_step_factor(z)

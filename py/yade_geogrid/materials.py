@@ -22,6 +22,9 @@ class LinearBondParameters:
     pb_tensile_Pa, pb_cohesion_Pa   bond strengths [Pa]
     pb_friction_angle_rad    bond friction angle [rad] (0: constant shear strength)
     pb_moment_factor         beta in [0, 1] [-]
+    damping_ratio_normal, damping_ratio_shear   critical-damping ratios of the linear part's
+                             dashpots [-] (ParallelBondMat.normalDampingRatio, ...; 0: none;
+                             damping_ratio(e) gives the ratio of a coefficient of restitution)
     """
     density_kg_m3: float
     friction: float
@@ -34,6 +37,8 @@ class LinearBondParameters:
     pb_cohesion_Pa: float = math.inf
     pb_friction_angle_rad: float = 0.0
     pb_moment_factor: float = 1.0
+    damping_ratio_normal: float = 0.0
+    damping_ratio_shear: float = 0.0
 
     def replace(self, **changes):
         """A copy with some fields changed (e.g. a calibrated stiffness)."""
@@ -62,4 +67,28 @@ def make_material(p: LinearBondParameters, label=""):
                            pbRadiusMultiplier=p.pb_radius_multiplier,
                            pbTensileStrength=p.pb_tensile_Pa, pbCohesion=p.pb_cohesion_Pa,
                            pbFrictionAngle=p.pb_friction_angle_rad,
-                           pbMomentFactor=p.pb_moment_factor, label=label)
+                           pbMomentFactor=p.pb_moment_factor, normalDampingRatio=p.damping_ratio_normal,
+                           shearDampingRatio=p.damping_ratio_shear, label=label)
+
+
+def damping_ratio(restitution):
+    """The critical-damping ratio of a linear spring-dashpot contact whose head-on impacts
+    rebound with `restitution` e in (0, 1]: zeta = -ln e / sqrt(pi^2 + ln^2 e)."""
+    if not 0 < restitution <= 1:
+        raise ValueError(f"restitution = {restitution} is invalid: expected a coefficient of restitution in (0, 1]")
+    ln = math.log(restitution)
+    return -ln / math.sqrt(math.pi ** 2 + ln ** 2)
+
+
+def restitution(damping_ratio):
+    """The coefficient of restitution of a head-on impact on a linear spring-dashpot contact
+    of critical-damping ratio zeta: exp(-pi zeta / sqrt(1 - zeta^2)), 0 for zeta >= 1."""
+    if not damping_ratio >= 0:
+        raise ValueError(f"damping ratio = {damping_ratio} is invalid: expected a critical-damping ratio >= 0")
+    return math.exp(-math.pi * damping_ratio / math.sqrt(1 - damping_ratio ** 2)) if damping_ratio < 1 else 0.0
+
+
+def critical_step_factor(damping_ratio):
+    """Critical time step of a spring-dashpot contact relative to the undamped one under
+    central differences (leapfrog): sqrt(1 + zeta^2) - zeta."""
+    return math.sqrt(1 + damping_ratio ** 2) - damping_ratio

@@ -422,12 +422,14 @@ def engines(box: ShearBox, servo, damping=0.7, gravity=(0, 0, -9.81), extra=(), 
     GlobalStiffnessTimeStepper (which sees the bond and wall stiffnesses), the servo, then
     `extra` engines, then NewtonIntegrator with local damping `damping` (PFC3D's default 0.7;
     the reproduced paper does not state its value) and `gravity` [m/s^2]. With density
-    scaling, switch gravity off: scaling the density scales the self-weight too."""
+    scaling, switch gravity off: scaling the density scales the self-weight too. With contact
+    dashpots in the scene's materials the time-step safety is multiplied by their factor
+    (bonds.dashpot_step_factor: the stepper sees the springs only)."""
     from yade.wrapper import GlobalStiffnessTimeStepper
     from . import bonds
     eng = bonds.engines(damping=damping, gravity=gravity, extra=[servo, *extra])
-    eng.insert(3, GlobalStiffnessTimeStepper(timestepSafetyCoefficient=timestep_safety, timeStepUpdateInterval=50,
-                                             label="timestepper"))
+    eng.insert(3, GlobalStiffnessTimeStepper(timestepSafetyCoefficient=timestep_safety * bonds.dashpot_step_factor(),
+                                             timeStepUpdateInterval=50, label="timestepper"))
     return eng
 
 

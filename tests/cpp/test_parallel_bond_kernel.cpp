@@ -330,3 +330,75 @@ TEST(Frame, SinCosMatchesLibmEverywhere)
 		EXPECT_NEAR(c, std::cos(t), 2.3e-16) << t;
 	}
 }
+
+// ---- the dashpot of the linear part ----
+
+namespace {
+// Head-on impact of two bodies (masses m1, m2; body 2 at speed -v0 towards body 1 at rest) on
+// a linear spring-dashpot contact, integrated as YADE does (leapfrog: velocities at half
+// steps, the force from the overlap and the approach speed of the last half step). Returns
+// the relative rebound speed over the impact speed.
+double reboundRatio(double m1, double m2, double k, double zeta, double stepsPerPeriod)
+{
+	using namespace geogrid::pbond;
+	const double m  = effectiveMass(m1, m2);
+	const double cn = dashpotCoefficient(zeta, m, k);
+	const double dt = 2 * pi * std::sqrt(m / k) / stepsPerPeriod;
+	double       x1 = 0, x2 = 1e-3, v1 = 0, v2 = -1.0; // surfaces 1 mm apart, closing at 1 m/s
+	for (int i = 0; i < 10 * stepsPerPeriod; ++i) {
+		const double overlap = -(x2 - x1);
+		double       f       = 0; // on body 2 along +x (repulsive)
+		if (overlap > 0) f = linearNormalForce(k, overlap) + dashpotNormalForce(cn, v1 - v2);
+		v1 -= f / m1 * dt;
+		v2 += f / m2 * dt;
+		x1 += v1 * dt;
+		x2 += v2 * dt;
+		if (overlap <= 0 && v2 - v1 > 0 && x2 - x1 > 1e-3) break; // separated, back at the start distance
+	}
+	return (v2 - v1) / 1.0;
+}
+} // namespace
+
+TEST(Dashpot, RestitutionOfATwoBodyImpactEqualsTheSetting)
+{
+	// For e = 0.9, 0.5, 0.2 and unequal masses the rebound ratio equals e up to the time
+	// discretisation: the contact ends between two steps, where the dashpot force is about
+	// 2 zeta omega m e v0, so that one step of it misplaced changes the rebound speed by up to
+	// 2 zeta (omega dt) e v0 = 4 pi zeta e v0 / N at N steps per period. The bound holds at
+	// every N and falls as 1/N.
+	using namespace geogrid::pbond;
+	for (double e : { 0.9, 0.5, 0.2 }) {
+		const double zeta = dampingRatio(e);
+		EXPECT_NEAR(restitution(zeta), e, 1e-12);
+		for (double n : { 400.0, 1600.0, 6400.0 })
+			EXPECT_NEAR(reboundRatio(2.0, 0.5, 1e6, zeta, n) / e, 1.0, 4 * pi * zeta / n) << "e = " << e << ", " << n << " steps per period";
+	}
+	// undamped: the elastic rebound, to second order in dt
+	EXPECT_NEAR(reboundRatio(2.0, 0.5, 1e6, 0.0, 400), 1.0, 1e-6);
+	// a body of infinite mass (a wall) leaves the other's mass
+	EXPECT_EQ(effectiveMass(std::numeric_limits<double>::infinity(), 3.0), 3.0);
+	EXPECT_EQ(effectiveMass(std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()), 0.0);
+	EXPECT_NEAR(effectiveMass(2.0, 0.5), 0.4, 1e-15);
+}
+
+TEST(Dashpot, CriticalStepAndBadValues)
+{
+	using namespace geogrid::pbond;
+	EXPECT_DOUBLE_EQ(criticalStepFactor(0), 1.0);
+	EXPECT_NEAR(criticalStepFactor(0.1), 0.90499, 1e-5);
+	EXPECT_THROW(dampingRatio(0.0), std::invalid_argument);
+	EXPECT_THROW(dampingRatio(1.2), std::invalid_argument);
+	EXPECT_THROW(restitution(-0.1), std::invalid_argument);
+	try {
+		dampingRatio(1.5);
+	} catch (const std::invalid_argument& err) {
+		EXPECT_NE(std::string(err.what()).find("restitution = 1.5 is invalid: expected a coefficient of restitution in (0, 1]"),
+		          std::string::npos);
+	}
+	MaterialParameters m;
+	m.normalDampingRatio = -0.05;
+	EXPECT_THROW(checkMaterial(m, "ParallelBondMat"), std::invalid_argument);
+	m.normalDampingRatio = 0.3;
+	m.shearDampingRatio  = 1.5;
+	EXPECT_THROW(checkMaterial(m, "ParallelBondMat"), std::invalid_argument);
+}

@@ -377,6 +377,7 @@ def test_undamped_oscillator_conserves_energy():
     ("pbRadiusMultiplier", 0.0), ("pbRadiusMultiplier", -0.5), ("kn", -1.0), ("pbKs", -1.0),
     ("pbTensileStrength", -1.0), ("pbCohesion", -2.0), ("pbMomentFactor", 1.5),
     ("pbMomentFactor", -0.1), ("pbFrictionAngle", math.pi / 2), ("frictionAngle", math.radians(95)),
+    ("normalDampingRatio", -0.1), ("normalDampingRatio", 1.5), ("shearDampingRatio", -1e-3),
 ])
 def test_bad_parameters_are_rejected_with_their_value(name, value):
     with pytest.raises(ValueError, match=name + r" = "):
@@ -409,3 +410,94 @@ def test_save_and_load_mid_run_resumes_identically(tmp_path):
         assert g[0] == r[0] == 3
         assert g[1] == r[1] and g[3] == r[3]
         assert (g[2] - r[2]).norm() == 0 and (g[4] - r[4]).norm() == 0
+
+
+# ---- the dashpots of the linear part ----
+
+def impact(restitution, mass_ratio=4.0, steps_per_period=800, wall=False, shear_ratio=0.0):
+    """A head-on impact of two grains (2 mm and 2 mm x mass_ratio^(1/3) radius, or one
+    grain on a fixed box) at 0.1 m/s, with the normal dashpot of `restitution`, gravity off.
+    Returns (rebound speed / impact speed, the time step over the contact period, the ratio)."""
+    from yade.wrapper import NewtonIntegrator
+    zeta = materials.damping_ratio(restitution)
+    p = materials.SUBBALLAST.replace(kn_N_m=2e6, ks_N_m=1e6, friction=0.5, damping_ratio_normal=zeta,
+                                     damping_ratio_shear=shear_ratio)
+    mat = O.materials.append(materials.make_material(p))
+    r1, r2 = 2e-3, 2e-3 * mass_ratio ** (1 / 3)
+    if wall:
+        a = O.bodies.append(utils.box((0, 0, 0), (5e-3, 5e-3, 1e-3), fixed=True, material=mat))
+        b = O.bodies.append(utils.sphere((0, 0, 1e-3 + r2 + 1e-4), r2, material=mat))
+        O.bodies[b].state.vel = (0, 0, -0.1)
+        axis = 2
+    else:
+        a = O.bodies.append(utils.sphere((0, 0, 0), r1, material=mat))
+        b = O.bodies.append(utils.sphere((r1 + r2 + 1e-4, 0, 0), r2, material=mat))
+        O.bodies[b].state.vel = (-0.1, 0, 0)
+        axis = 0
+    O.engines = bonds.engines()
+    m1 = math.inf if wall else O.bodies[a].state.mass
+    m2 = O.bodies[b].state.mass
+    m = m2 if wall else m1 * m2 / (m1 + m2)
+    k = 1e6   # two bodies of kn = 2e6 N/m in series
+    period = 2 * math.pi * math.sqrt(m / k)
+    O.dt = period / steps_per_period
+    while True:
+        O.step()
+        rel = O.bodies[b].state.vel[axis] - (0 if wall else O.bodies[a].state.vel[axis])
+        touching = O.interactions.has(a, b) and O.interactions[a, b].isReal
+        if rel > 0 and not touching and O.iter > 10:
+            break
+        if O.iter > 100 * steps_per_period:
+            raise RuntimeError("no rebound")
+    return rel / 0.1, zeta, m
+
+
+@pytest.mark.parametrize("e", [0.9, 0.5, 0.2])
+def test_dashpot_rebound_speed_ratio_equals_the_restitution(e):
+    # Tolerance: the contact ends between two steps, where the dashpot force is about
+    # 2 zeta omega m e v0; one step of it misplaced changes the rebound by up to
+    # 4 pi zeta e v0 / N at N steps per contact period (the kernel test shows the bound).
+    n = 800
+    ratio, zeta, m = impact(e, steps_per_period=n)
+    assert ratio == pytest.approx(e, rel=4 * math.pi * zeta / n)
+    assert not any(i.isReal for i in O.interactions)   # separated
+
+
+def test_dashpot_on_a_fixed_wall_uses_the_grain_mass():
+    ratio, zeta, m = impact(0.5, wall=True, steps_per_period=800)
+    assert ratio == pytest.approx(0.5, rel=4 * math.pi * zeta / 800)
+
+
+def test_dashpot_settings_and_effective_mass_survive_save_and_load(tmp_path):
+    zeta = materials.damping_ratio(0.5)
+    p = materials.SUBBALLAST.replace(kn_N_m=2e6, ks_N_m=1e6, damping_ratio_normal=zeta, damping_ratio_shear=0.1)
+    mat = O.materials.append(materials.make_material(p))
+    c, _ = O.bodies.appendClumped([utils.sphere((0, 0, 0), 2e-3, material=mat), utils.sphere((2e-3, 0, 0), 2e-3, material=mat)])
+    s = O.bodies.append(utils.sphere((1e-3, 0, 3.8e-3), 2e-3, material=mat))   # touches both members
+    O.engines = bonds.engines()
+    O.dt = 1e-7
+    O.step()
+    inter = [i for i in O.interactions if i.isReal]
+    assert len(inter) == 2
+    mc, ms = O.bodies[c].state.mass, O.bodies[s].state.mass
+    for i in inter:   # a clump member counts with its clump's mass
+        assert i.phys.effectiveMass == pytest.approx(mc * ms / (mc + ms), rel=1e-12)
+        assert i.phys.normalDampingRatio == pytest.approx(zeta) and i.phys.shearDampingRatio == pytest.approx(0.1)
+    O.bodies[s].state.mass = 2 * ms   # a mass change, then the refresh
+    assert bonds.refresh_effective_masses() == 2
+    assert inter[0].phys.effectiveMass == pytest.approx(mc * 2 * ms / (mc + 2 * ms), rel=1e-12)
+    f = str(tmp_path / "dashpot.yade.gz")
+    O.save(f)
+    O.load(f)
+    i = [i for i in O.interactions if i.isReal][0]
+    assert i.phys.normalDampingRatio == pytest.approx(zeta) and i.phys.effectiveMass == pytest.approx(mc * 2 * ms / (mc + 2 * ms))
+    m = O.materials[mat]
+    assert m.normalDampingRatio == pytest.approx(zeta) and m.shearDampingRatio == pytest.approx(0.1)
+
+
+def test_restitution_out_of_range_is_refused_with_its_value():
+    for bad in (0.0, -0.2, 1.5):
+        with pytest.raises(ValueError, match=f"restitution = {bad} is invalid"):
+            materials.damping_ratio(bad)
+    assert materials.restitution(materials.damping_ratio(0.3)) == pytest.approx(0.3, rel=1e-12)
+    assert materials.critical_step_factor(0.1) == pytest.approx(math.sqrt(1.01) - 0.1)

@@ -80,16 +80,22 @@ namespace pbond {
 		Vec3   bending = Vec3::Zero(); // rotation about tangent axes [rad]
 	};
 
+	// Velocity of body 2's material point at the contact point c relative to body 1's (each
+	// from its centre velocity v, spin w and branch vector c - x).
+	inline Vec3 relativeVelocity(const Vec3& v1, const Vec3& w1, const Vec3& x1, const Vec3& v2, const Vec3& w2, const Vec3& x2, const Vec3& c)
+	{
+		return (v2 + w2.cross(c - x2)) - (v1 + w1.cross(c - x1));
+	}
+
 	// Tangential relative displacement of body 2 with respect to body 1 at the contact point c
-	// over a step dt (PFC's definition: the velocity of each body's material point at c, from
-	// its centre velocity v, spin w and branch vector c - x, projected on the contact plane).
-	// Exact for any translation, and zero for any rigid rotation of the pair, with or without
-	// a gap between the surfaces.
+	// over a step dt (PFC's definition: the relative velocity of the material points at c,
+	// projected on the contact plane). Exact for any translation, and zero for any rigid
+	// rotation of the pair, with or without a gap between the surfaces.
+	inline Vec3 shearIncrement(const Vec3& relVel, const Vec3& n, double dt) { return (relVel - n.dot(relVel) * n) * dt; }
 	inline Vec3 shearIncrement(
 	        const Vec3& v1, const Vec3& w1, const Vec3& x1, const Vec3& v2, const Vec3& w2, const Vec3& x2, const Vec3& c, const Vec3& n, double dt)
 	{
-		const Vec3 rel = (v2 + w2.cross(c - x2)) - (v1 + w1.cross(c - x1));
-		return (rel - n.dot(rel) * n) * dt;
+		return shearIncrement(relativeVelocity(v1, w1, x1, v2, w2, x2, c), n, dt);
 	}
 
 	// Split a relative rotation vector dtheta = (w2 - w1) dt into twist (about n) and bending.
@@ -234,6 +240,8 @@ namespace pbond {
 	// Parameters of one material of the linear + parallel-bond model, as a user sets them.
 	struct MaterialParameters {
 		double kn = 0, ks = 0;                  // linear stiffness per body [N/m]
+		double normalDampingRatio = 0;          // critical-damping ratio of the normal dashpot [-]
+		double shearDampingRatio  = 0;          // ... of the shear dashpot [-]
 		double frictionAngle = 0;               // linear friction angle [rad]
 		double pbKn = 0, pbKs = 0;              // bond stiffness per unit area [Pa/m]
 		double radiusMultiplier = 1;            // lambda [-]
@@ -259,6 +267,10 @@ namespace pbond {
 		if (!(m.momentFactor >= 0 && m.momentFactor <= 1)) fail("pbMomentFactor", m.momentFactor, "a value in [0, 1]");
 		if (!(m.pbFrictionAngle >= 0 && m.pbFrictionAngle < pi / 2)) fail("pbFrictionAngle", m.pbFrictionAngle, "an angle in [0, pi/2) rad");
 		if (!(m.frictionAngle >= 0 && m.frictionAngle < pi / 2)) fail("frictionAngle", m.frictionAngle, "an angle in [0, pi/2) rad");
+		if (!(m.normalDampingRatio >= 0 && m.normalDampingRatio <= 1))
+			fail("normalDampingRatio", m.normalDampingRatio, "a critical-damping ratio in [0, 1]");
+		if (!(m.shearDampingRatio >= 0 && m.shearDampingRatio <= 1))
+			fail("shearDampingRatio", m.shearDampingRatio, "a critical-damping ratio in [0, 1]");
 	}
 
 	// ---- the linear frictional contact that acts beside the bond (PFC 4 linear model) ----
@@ -282,6 +294,51 @@ namespace pbond {
 		}
 		return false;
 	}
+
+	// ---- the dashpots of the linear part (PFC's linear model, dp_nratio and dp_sratio) ----
+	// Viscous forces in parallel with the linear springs, F = c v with c = 2 zeta sqrt(m k):
+	// zeta the critical-damping ratio, m the contact's effective mass, k the spring stiffness.
+
+	// Effective mass of a contact [kg]: m1 m2 / (m1 + m2); a body of infinite mass (fixed,
+	// or its translation prescribed) leaves the other's mass; 0 when both are infinite.
+	inline double effectiveMass(double m1, double m2)
+	{
+		if (std::isinf(m1)) return std::isinf(m2) ? 0.0 : m2;
+		if (std::isinf(m2)) return m1;
+		return (m1 > 0 && m2 > 0) ? m1 * m2 / (m1 + m2) : 0.0;
+	}
+
+	inline double dashpotCoefficient(double ratio, double effectiveMass, double stiffness)
+	{
+		return 2 * ratio * std::sqrt(effectiveMass * stiffness);
+	}
+
+	// Coefficient of restitution of a normal impact on a linear spring-dashpot contact of
+	// critical-damping ratio zeta: e = exp(-pi zeta / sqrt(1 - zeta^2)) (the rebound speed
+	// over the impact speed; 0 for zeta >= 1, where the contact no longer oscillates).
+	inline double restitution(double zeta)
+	{
+		if (!(zeta >= 0)) rejectValue("dashpot", "dampingRatio", zeta, "a critical-damping ratio >= 0");
+		return zeta < 1 ? std::exp(-pi * zeta / std::sqrt(1 - zeta * zeta)) : 0.0;
+	}
+
+	// Its inverse: the ratio that gives restitution e in (0, 1]: zeta = -ln e / sqrt(pi^2 + ln^2 e).
+	inline double dampingRatio(double e)
+	{
+		if (!(e > 0 && e <= 1)) rejectValue("dashpot", "restitution", e, "a coefficient of restitution in (0, 1]");
+		const double l = std::log(e);
+		return -l / std::sqrt(pi * pi + l * l);
+	}
+
+	// Critical time step of the central-difference (leapfrog) integration of a spring-dashpot
+	// oscillator, relative to the undamped one: sqrt(1 + zeta^2) - zeta (Belytschko et al.,
+	// Nonlinear Finite Elements for Continua and Structures, 2000, §6.2).
+	inline double criticalStepFactor(double zeta) { return std::sqrt(1 + zeta * zeta) - zeta; }
+
+	// Normal dashpot force [N], compression positive, for an approach speed vn [m/s] (> 0 when
+	// the surfaces close). Acting beside the spring over the whole contact, it may pull at the
+	// end of an impact, as the classical spring-dashpot whose restitution `restitution` gives.
+	inline double dashpotNormalForce(double cn, double approachSpeed) { return cn * approachSpeed; }
 
 } // namespace pbond
 } // namespace geogrid
