@@ -148,8 +148,8 @@ void Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys::go(
 	p->tangensOfFrictionAngle = std::tan(std::min(m1->frictionAngle, m2->frictionAngle));
 	p->frameNormal            = geom->normal;
 	p->prevOverlap            = geom->penetrationDepth;
-	p->normalDampingRatio     = std::max(m1->normalDampingRatio, m2->normalDampingRatio);
-	p->shearDampingRatio      = std::max(m1->shearDampingRatio, m2->shearDampingRatio);
+	p->normalDampingRatio     = std::min(m1->normalDampingRatio, m2->normalDampingRatio);
+	p->shearDampingRatio      = std::min(m1->shearDampingRatio, m2->shearDampingRatio);
 	if (p->normalDampingRatio > 0 || p->shearDampingRatio > 0)
 		p->effectiveMass = pb::effectiveMass(
 		        inertialMass(Body::byId(interaction->getId1(), scene).get(), scene),

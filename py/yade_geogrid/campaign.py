@@ -50,6 +50,12 @@ class ShearCase:
     velocity_m_s: Optional[float] = None
     checkpoint_mm: float = 5.0
     servo_integral_steps: float = 400
+    # the quasi-static levers, None: the preset's (subballast.SamplePreset); they act from the
+    # consolidation on, so that runs differing in them shear the same prepared sample
+    inertial_number: Optional[float] = None
+    stiffness_number: Optional[float] = None
+    contact_damping_ratio: Optional[float] = None
+    mass_scaling: Optional[bool] = None
 
     def __post_init__(self):
         if self.grid not in GRID_CHOICES:
@@ -65,9 +71,27 @@ class ShearCase:
                 raise ValueError(f"ShearCase.{k} = {getattr(self, k)} is invalid: expected a value > 0")
         if self.velocity_m_s is not None and not self.velocity_m_s > 0:
             raise ValueError(f"velocity = {self.velocity_m_s} m/s is invalid: expected > 0")
+        if self.inertial_number is not None and not 0 < self.inertial_number < 1:
+            raise ValueError(f"inertial number = {self.inertial_number} is invalid: expected 0 < I < 1")
+        if self.stiffness_number is not None and not self.stiffness_number > 0:
+            raise ValueError(f"stiffness number = {self.stiffness_number} is invalid: expected kn / (sigma_n d50) > 0")
+        if self.contact_damping_ratio is not None and not 0 <= self.contact_damping_ratio <= 1:
+            raise ValueError(f"contact damping ratio = {self.contact_damping_ratio} is invalid: expected a "
+                             "critical-damping ratio in [0, 1]")
         if not self.servo_integral_steps >= 0:
             raise ValueError(f"servo_integral_steps = {self.servo_integral_steps} is invalid: expected >= 0 steps "
                              "(0: no integral part)")
+
+
+def shear_preset(case: ShearCase, preset=None):
+    """The preset a test shears with: case.preset's (or `preset`) with the case's friction and
+    the levers it sets."""
+    p = preset or subballast.preset(case.preset)
+    if case.friction is not None:
+        p = replace(p, params=p.params.replace(friction=case.friction))
+    levers = dict(shear_inertial_number=case.inertial_number, stiffness_number=case.stiffness_number,
+                  contact_damping_ratio=case.contact_damping_ratio, small_grain_mass_scaling=case.mass_scaling)
+    return replace(p, **{k: v for k, v in levers.items() if v is not None})
 
 
 def _state(out_dir):
@@ -117,7 +141,8 @@ def _prepare(case, out_dir, preset, geometry, progress):
         inst = grids.install_in_box(box, case.grid)
     sample = subballast.build_sample(box, preset, seed=case.seed, progress=progress, grid=inst)  # removes the guards
     sb.save_scene(box, os.path.join(out_dir, "prepared.yade.gz"))
-    return dict(n_clumps=len(sample.clump_ids), clump_ids=sample.clump_ids, n_spheres_grains=sample.n_spheres,
+    return dict(n_clumps=len(sample.clump_ids), clump_ids=sample.clump_ids, sizes_m=sample.sizes_m,
+                n_spheres_grains=sample.n_spheres,
                 n_grid_spheres=len(inst.grid.ids) if inst else 0, grid_ids=inst.grid.ids if inst else [],
                 d50_m=preset.curve.size_at(50) / 1000, density_kg_m3=preset.params.density_kg_m3,
                 sample=sample.summary)
@@ -143,10 +168,13 @@ def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True
     from . import shearbox as sb
     box = sb.load_scene(os.path.join(out_dir, "prepared.yade.gz"))
     servo = sb.normal_stress_servo(box, normal_stress_Pa)
+    if preset.contact_damping_ratio or preset.contact_damping_ratio_shear:   # before the engines: the time step sees it
+        subballast.set_contact_damping("grains", preset.contact_damping_ratio, preset.contact_damping_ratio_shear)
     O.engines = sb.engines(box, servo, damping=preset.damping)
     if state["grid_ids"]:   # the preparation's grid mass scale and weight, and the bonded sheet's time step
         grids.scale_grid_mass(state["grid_ids"], state["sample"]["grid_mass_scale"])
         grids.refresh_timestep(state["grid_ids"])
+    levers = apply_levers(box, servo, state, normal_stress_Pa, preset, progress)
     t_c, last = time.time(), [0.0]
 
     def show(it, stress, ub):
@@ -159,7 +187,43 @@ def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True
     sb.servo_for_packed_sample(servo)
     sb.consolidate(box, servo, unbalanced_force=lambda: subballast.unbalanced_force_ratio(state["clump_ids"]),
                    progress=show)
+    state["levers"] = levers
     return box, servo
+
+
+def apply_levers(box, servo, state, normal_stress_Pa, preset, progress=True):
+    """The quasi-static levers of `preset` on a loaded prepared sample, before it is
+    consolidated: the contact stiffness brought from the preparation's to the one of the
+    stiffness number at normal_stress_Pa (halving or doubling every preset.restore_steps under
+    the servo), the small grains' masses scaled, the grid's mass scale set anew for the
+    grains' time step at that stiffness. Returns what the run states (DIR/state.json's
+    'levers', the summary's)."""
+    from yade import O
+    from . import bonds, shearbox as sb
+    out = dict(stiffness_number=preset.stiffness_number, contact_damping_ratio=preset.contact_damping_ratio,
+               contact_damping_ratio_shear=preset.contact_damping_ratio_shear,
+               small_grain_mass_scaling=preset.small_grain_mass_scaling)
+    f0, f1 = state["sample"]["stiffness_factor"], subballast.contact_stiffness_factor(preset, normal_stress_Pa)
+    if f1 > 1:
+        raise ValueError(f"stiffness number {preset.stiffness_number} at {normal_stress_Pa} Pa asks for {f1:.3g} x "
+                         "Table 3's contact stiffness: expected at most 1 x it (a smaller stiffness number)")
+    servo.dead = False
+    out["stiffness_factor"] = subballast.rescale_stiffness(
+        f0, f1, preset.restore_steps,
+        (lambda f: print(f"  stiffness x{f:.4g}: step {O.iter}  plate {servo.measuredStress / 1e3:.2f} kPa  dt {O.dt:.2e} s",
+                         flush=True)) if progress else None)
+    d50 = state["d50_m"]
+    out["grain_contact_kn_N_m"] = preset.params.kn_N_m / 2 * f1
+    out["stiffness_number_at_normal_stress"] = out["grain_contact_kn_N_m"] / (normal_stress_Pa * d50)
+    if preset.small_grain_mass_scaling:
+        sizes = state.get("sizes_m") or subballast.sieve_sizes_from_scene(state["clump_ids"])
+        out.update(subballast.scale_small_grain_masses(state["clump_ids"], sizes, d50,
+                                                       gravity=bonds.labelled("newton").gravity))
+    if state["grid_ids"] and state["sample"].get("grid_mass_scale", 1.0) > 1.0:
+        out.update(grids.cap_grid_mass(state["grid_ids"]))
+    O.run(1, True)
+    out["timestep_s"] = O.dt
+    return out
 
 
 def add_fabric_recorder(box, csv_path, velocity_m_s):
@@ -181,27 +245,74 @@ def add_fabric_recorder(box, csv_path, velocity_m_s):
     bonds.insert_before_integrator(mm.fabric_recorder(csv_path, steps_per_mm, strain=(box.moving[0], box.geometry.length_m)))
 
 
-def shear_velocity(case: ShearCase, density_kg_m3, preset=None):
+def shear_band_m(d50_m, sample_height_m=None):
+    """The height of the shear band the inertial number is taken over [m]: 10 d50, but no more
+    than the sample's height (the quick preset's 10 d50, 241 mm, exceed its 186 mm)."""
+    band = 10 * d50_m
+    return min(band, sample_height_m) if sample_height_m else band
+
+
+def shear_velocity(case: ShearCase, density_kg_m3, preset=None, d50_m=None, sample_height_m=None):
     """The shear velocity [m/s] of `case`: its velocity_m_s, else the one that gives the
-    preset's inertial number (preset: a SamplePreset, default case.preset's)."""
+    preset's inertial number (preset: a SamplePreset, default shear_preset(case)'s) over a
+    band of shear_band_m(d50_m, sample_height_m) (10 d50 when either is not given)."""
     from . import shearbox as sb
     if case.velocity_m_s:
         return case.velocity_m_s
+    p = preset or shear_preset(case)
+    band = 10.0 if d50_m is None else shear_band_m(d50_m, sample_height_m) / d50_m
+    return sb.quasi_static_velocity(density_kg_m3, case.normal_stress_Pa, p.shear_inertial_number,
+                                    band_thickness_d50=band)
+
+
+def sample_key(case: ShearCase, preset=None):
+    """Name of a prepared sample in a sample store: what the preparation depends on."""
     p = preset or subballast.preset(case.preset)
-    return sb.quasi_static_velocity(density_kg_m3, case.normal_stress_Pa, p.shear_inertial_number)
+    mu = "" if case.friction is None else f"_mu{case.friction:g}"
+    return f"{p.name}_{case.grid}_s{case.seed}{mu}"
 
 
-def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=True, stop_after_m=None):
+def _prepared_from_store(samples_dir, key, out_dir):
+    """Copy the prepared sample `key` of a store into out_dir; its state part, or None."""
+    import shutil
+    d = os.path.join(samples_dir, key)
+    files = ("prepared.yade.gz", "prepared.yade.gz.json", "prepared.json")
+    if not all(os.path.exists(os.path.join(d, f)) for f in files):
+        return None
+    for f in files[:2]:
+        shutil.copyfile(os.path.join(d, f), os.path.join(out_dir, f + ".tmp"))
+        os.replace(os.path.join(out_dir, f + ".tmp"), os.path.join(out_dir, f))
+    with open(os.path.join(d, "prepared.json")) as fh:
+        return json.load(fh)
+
+
+def _prepared_to_store(samples_dir, key, out_dir, prepared):
+    import shutil
+    d = os.path.join(samples_dir, key)
+    os.makedirs(d, exist_ok=True)
+    for f in ("prepared.yade.gz", "prepared.yade.gz.json"):
+        shutil.copyfile(os.path.join(out_dir, f), os.path.join(d, f + ".tmp"))
+        os.replace(os.path.join(d, f + ".tmp"), os.path.join(d, f))
+    with open(os.path.join(d, "prepared.json.tmp"), "w") as fh:
+        json.dump(prepared, fh)
+    os.replace(os.path.join(d, "prepared.json.tmp"), os.path.join(d, "prepared.json"))
+
+
+def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=True, stop_after_m=None, samples_dir=None):
     """Run (or resume) the test of `case` in out_dir (see the module doc). preset: a
     subballast.SamplePreset overriding case.preset (tests); geometry: a BoxGeometry.
     stop_after_m: stop once the shear displacement reaches it (as if interrupted).
+    samples_dir: a store of prepared samples (by preset, grid, seed and friction): the test
+    starts from the store's sample when it holds one, and a sample prepared here goes into
+    it, so that tests differing only in the shear's settings shear the same grains.
     Returns the summary dict (None when stopped early)."""
     from yade import O
     from . import bonds, micromechanics as mm, plots, shearbox as sb
     os.makedirs(out_dir, exist_ok=True)
-    p = preset or subballast.preset(case.preset)
+    base = preset or subballast.preset(case.preset)
     if case.friction is not None:
-        p = replace(p, params=p.params.replace(friction=case.friction))
+        base = replace(base, params=base.params.replace(friction=case.friction))
+    p = shear_preset(case, preset)
     state = _state(out_dir)
     if state:
         # a run saved before a field existed ran with that field's default
@@ -213,7 +324,17 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
     state.setdefault("seconds", 0.0)
     state["case"] = asdict(case)
     if not state.get("prepared"):
-        state.update(prepared=True, **_prepare(case, out_dir, p, geometry, progress))
+        key = sample_key(case, preset)
+        prepared = _prepared_from_store(samples_dir, key, out_dir) if samples_dir else None
+        if prepared is not None:
+            prepared["sample_from_store"] = os.path.join(samples_dir, key)
+            if progress:
+                print(f"prepared sample {key} taken from {samples_dir}", flush=True)
+        else:
+            prepared = _prepare(case, out_dir, base, geometry, progress)   # the preparation never depends on the levers
+            if samples_dir:
+                _prepared_to_store(samples_dir, key, out_dir, prepared)
+        state.update(prepared=True, **prepared)
         state["seconds"] += time.time() - t0
         t0 = time.time()
         _save_state(out_dir, state)
@@ -237,7 +358,8 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
                 os.remove(os.path.join(out_dir, name))
         state["snapshots"] = []
         rec = sb.ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=case.normal_stress_Pa)
-    v = shear_velocity(case, state["density_kg_m3"], p)
+    v = shear_velocity(case, state["density_kg_m3"], p, state["d50_m"], state["sample"].get("sample_height_m"))
+    state["shear_band_m"] = shear_band_m(state["d50_m"], state["sample"].get("sample_height_m"))
     grid_ref = None
     if state["grid_ids"]:
         ref_path = os.path.join(out_dir, "grid_reference.npz")
@@ -261,6 +383,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
             if dh < eps * box.geometry.length_m < target:
                 target = eps * box.geometry.length_m
         run = sb.shear(box, servo, v, target, csv_path, state["d50_m"], state["density_kg_m3"], progress=progress,
+                       band_m=state["shear_band_m"],
                        recorder=rec, inertial_limit=max(sb.INERTIAL_NUMBER_LIMIT, 1.01 * p.shear_inertial_number),
                        total_m=case.distance_m, damping=p.shear_damping, integral_steps=case.servo_integral_steps)
         state["inertial_number"] = run.inertial_number
@@ -279,8 +402,8 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
                    normal_strain_at_10pct=float(np.interp(0.10, es, en)) if es[-1] >= 0.10 else en[-1],
                    max_inertial_number=state["inertial_number"], shear_velocity_m_s=v, shear_damping=p.shear_damping,
                    n_clumps=state["n_clumps"], n_grid_spheres=state["n_grid_spheres"],
-                   n_spheres=state["n_spheres_grains"] + state["n_grid_spheres"],
-                   seconds=state["seconds"] + time.time() - t0, sample=state["sample"])
+                   n_spheres=state["n_spheres_grains"] + state["n_grid_spheres"], shear_band_m=state["shear_band_m"],
+                   levers=state.get("levers", {}), seconds=state["seconds"] + time.time() - t0, sample=state["sample"])
     with open(os.path.join(out_dir, "summary.json"), "w") as fh:
         json.dump(summary, fh, indent=1)
     label = f"{case.grid}, {case.normal_stress_Pa / 1e3:g} kPa, seed {case.seed}"

@@ -99,10 +99,20 @@ def cmd_calibrate(a):
 
 def cmd_shear(a):
     from . import campaign
+    from . import materials
+    damping = a.contact_damping
+    if a.restitution is not None:
+        if damping is not None:
+            raise ValueError("--contact-damping and --restitution both given: expected one of them")
+        damping = materials.damping_ratio(a.restitution)
     case = campaign.ShearCase(grid=a.grid, normal_stress_Pa=a.normal_stress, preset=a.preset, seed=a.seed,
                               friction=a.friction, distance_m=a.distance / 1e3, velocity_m_s=a.velocity,
-                              servo_integral_steps=a.servo_integral_steps, checkpoint_mm=a.checkpoint_mm)
-    summary = campaign.run_shear(case, _out_dir(a.out))
+                              servo_integral_steps=a.servo_integral_steps, checkpoint_mm=a.checkpoint_mm,
+                              inertial_number=a.inertial_number, stiffness_number=a.stiffness_number,
+                              contact_damping_ratio=damping,
+                              mass_scaling=None if a.mass_scaling is None else a.mass_scaling == "on")
+    samples = a.samples or os.environ.get("GEOGRID_SAMPLES") or None
+    summary = campaign.run_shear(case, _out_dir(a.out), samples_dir=samples)
     print(json.dumps({k: summary[k] for k in ("peak_stress_ratio", "shear_strain_at_peak", "normal_strain_at_10pct",
                                               "max_inertial_number", "n_clumps", "n_grid_spheres", "seconds")}, indent=1))
     return 0
@@ -227,6 +237,20 @@ def parser():
     h.add_argument("--checkpoint-mm", type=_positive_float, default=5.0,
                    help="save the scene every this many mm of shear [mm] (what an interrupted run resumes from; "
                         "part of the case, so a run is resumed with its own value; default 5)")
+    h.add_argument("--inertial-number", type=_positive_float, default=None,
+                   help="the shear's inertial number over the shear band (default: the preset's)")
+    h.add_argument("--stiffness-number", type=_positive_float, default=None,
+                   help="contact stiffness from kappa = kn / (sigma_n d50), the same at every normal stress "
+                        "(default: the preset's)")
+    h.add_argument("--contact-damping", type=_non_negative_float, default=None,
+                   help="critical-damping ratio in [0, 1] of the grains' normal contact dashpots (default: the preset's)")
+    h.add_argument("--restitution", type=_positive_float, default=None,
+                   help="the same as a coefficient of restitution in (0, 1]")
+    h.add_argument("--mass-scaling", choices=("on", "off"), default=None,
+                   help="grains finer than d50 with the mass of a d50 grain, weight true (default: the preset's)")
+    h.add_argument("--samples", default=None,
+                   help="a store of prepared samples (by preset, grid, seed): a test starts from its sample there, and "
+                        "one prepared here goes there (default: $GEOGRID_SAMPLES, else none)")
     h.add_argument("--out", required=True, help="output directory (created if needed; a run there is resumed)")
     h.set_defaults(fn=cmd_shear)
     c = sub.add_parser("campaign", help="the paper's cases x seeds through yade-batch (resumable), then the report")

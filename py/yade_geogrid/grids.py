@@ -417,6 +417,37 @@ def bonded_timestep(ids, safety=0.8):
     return 1.41044 * safety * math.sqrt(dt)
 
 
+def cap_grid_mass(ids):
+    """Set the grid's mass scale anew for the grains' present time step (after the contact
+    stiffness or the grains' masses changed): the grains' step is taken with the grid held
+    for two steps (the time stepper's, without the grid's cap), then the sheet's mass is
+    scaled by max(1, (dt_grains / dt_grid)^2), dt_grid its true critical step, its weight kept
+    true (scale_grid_mass), and the time step capped at the sheet's (refresh_timestep).
+    Returns the figures for the run's summary."""
+    from yade import O
+    ts = [e for e in O.engines if e.__class__.__name__ == "GlobalStiffnessTimeStepper"]
+    if not ts:
+        raise RuntimeError("cap_grid_mass: no GlobalStiffnessTimeStepper in O.engines to take the grains' time step from")
+    ts = ts[0]
+    held = {i: O.bodies[i].state.blockedDOFs for i in ids}
+    for i in ids:
+        O.bodies[i].dynamic = False
+    cap, every = ts.maxDt, ts.timeStepUpdateInterval
+    ts.maxDt, ts.timeStepUpdateInterval = math.inf, 1
+    O.run(2, True)
+    dt_grains = O.dt
+    ts.maxDt, ts.timeStepUpdateInterval = cap, every
+    for i, dofs in held.items():
+        O.bodies[i].dynamic = True
+        O.bodies[i].state.blockedDOFs = dofs
+    scale_grid_mass(ids, 1.0)
+    dt_grid = bonded_timestep(ids, ts.timestepSafetyCoefficient)
+    scale = max(1.0, (dt_grains / dt_grid) ** 2)
+    scale_grid_mass(ids, scale)
+    refresh_timestep(ids)
+    return dict(grid_mass_scale=scale, grains_timestep_s=dt_grains, grid_true_timestep_s=dt_grid)
+
+
 def refresh_timestep(ids):
     """Cap the scene's time step at the bonded spheres' critical one (bonded_timestep, for
     their current masses): as the maxDt of its GlobalStiffnessTimeStepper when there is one

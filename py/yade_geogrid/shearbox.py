@@ -493,7 +493,7 @@ def shear_engines(servo, velocity_m_s: float, integral_steps: float = 400, dampi
 def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path: str, d50_m: float,
           density_kg_m3: float, record_every_m: float = 1e-3, check_every: int = 20, integral_steps: float = 400,
           progress=True, recorder=None, inertial_limit=INERTIAL_NUMBER_LIMIT, total_m=None, damping=None,
-          ramp_m=0.0):
+          ramp_m=0.0, band_m=None):
     """Drive the moving half along +x at `velocity_m_s` until it has travelled `distance_m`,
     recording every `record_every_m` (see ShearRecorder) to `csv_path`. Reports the inertial
     number (see inertial_number) and warns when it exceeds inertial_limit (1e-3: not quasi-static).
@@ -517,14 +517,16 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     ramp_m: the moving half starts smoothly: over its first ramp_m [m] of travel (counted
     from the recorder's start, so a resumed test goes on where it was) its velocity is
     velocity_m_s * sqrt(displacement / ramp_m), at least 2 % of it - constant acceleration
-    from rest - instead of a jump. 0 (default): the full velocity from the first step."""
+    from rest - instead of a jump. 0 (default): the full velocity from the first step.
+    band_m: the shear band's height for the inertial number [m] (None: 10 d50)."""
     if not distance_m > 0:
         raise ValueError(f"shear distance = {distance_m} m is invalid: expected > 0")
     if not ramp_m >= 0:
         raise ValueError(f"shear start ramp = {ramp_m} m is invalid: expected >= 0 m")
     shear_engines(servo, velocity_m_s, integral_steps, damping)   # (checks the velocity and the damping)
     from . import bonds
-    inum = inertial_number(velocity_m_s, d50_m, density_kg_m3, servo.targetStress)
+    inum = inertial_number(velocity_m_s, d50_m, density_kg_m3, servo.targetStress,
+                           band_thickness_d50=10.0 if band_m is None else band_m / d50_m)
     msg = f"shear: v = {velocity_m_s:g} m/s, inertial number I = {inum:.2e}"
     if inum > inertial_limit:
         msg += f"  WARNING: I > {inertial_limit:g}, the test is not quasi-static"

@@ -106,6 +106,17 @@ TARGET_UNIT_WEIGHT_KN_M3 = 18.5
 GRAIN_MASK = 1 | 2
 
 
+def contact_stiffness_factor(p: "SamplePreset", stress_Pa):
+    """The factor on Tables 2-3's linear contact stiffness (grains, walls, grid contacts; never
+    the bonds) at normal stress `stress_Pa` [Pa]: with a stiffness number kappa, the factor
+    that makes a grain-grain contact's kn (the two grains' in series) equal kappa x sigma x
+    d50; without one, p.stiffness_factor whatever the stress."""
+    if p.stiffness_number is None:
+        return p.stiffness_factor
+    contact_kn = p.params.kn_N_m / 2     # two grains of Table 3 in series
+    return p.stiffness_number * stress_Pa * (p.curve.size_at(50) / 1000) / contact_kn
+
+
 @dataclass(frozen=True)
 class SamplePreset:
     """What a sample is made of and how it is prepared."""
@@ -136,6 +147,10 @@ class SamplePreset:
     shear_damping: float = 0.0          # NewtonIntegrator's local damping while shearing (see the module doc)
     restore_steps: int = 300            # steps per doubling while the stiffness is brought back
     params: materials.LinearBondParameters = materials.SUBBALLAST
+    stiffness_number: Optional[float] = None  # kappa = kn / (sigma_n d50) of a grain contact at every sigma_n (None: stiffness_factor); see "Shear levers"
+    contact_damping_ratio: float = 0.0  # critical-damping ratio of the grains' normal contact dashpots from the consolidation on
+    contact_damping_ratio_shear: float = 0.0  # ... of their shear dashpots
+    small_grain_mass_scaling: bool = False  # grains finer than d50: mass and inertia x (d50 / d)^3 from the consolidation on, weight true
 
     def __post_init__(self):
         if self.growth_plate not in ("lid", "servo"):
@@ -152,6 +167,16 @@ class SamplePreset:
         if not self.compaction_stress_Pa > 0:
             raise ValueError(f"SamplePreset.compaction_stress_Pa = {self.compaction_stress_Pa} is invalid: expected a "
                              "compressive stress > 0 Pa")
+        if self.stiffness_number is not None and not self.stiffness_number > 0:
+            raise ValueError(f"SamplePreset.stiffness_number = {self.stiffness_number} is invalid: expected None or a "
+                             "stiffness number kn / (sigma_n d50) > 0 (1e4 or more: the rigid-grain regime)")
+        for k in ("contact_damping_ratio", "contact_damping_ratio_shear"):
+            if not 0 <= getattr(self, k) <= 1:
+                raise ValueError(f"SamplePreset.{k} = {getattr(self, k)} is invalid: expected a critical-damping ratio in [0, 1]")
+        if self.stiffness_number is not None and not self.prep_stiffness_factor <= contact_stiffness_factor(self, self.compaction_stress_Pa):
+            raise ValueError(f"SamplePreset.prep_stiffness_factor = {self.prep_stiffness_factor} is invalid: expected at most "
+                             f"the stiffness number's factor at the compaction stress, "
+                             f"{contact_stiffness_factor(self, self.compaction_stress_Pa):.4g}")
         if not 0 < self.prep_stiffness_factor <= self.stiffness_factor <= 1:
             raise ValueError(f"SamplePreset.prep_stiffness_factor = {self.prep_stiffness_factor}, stiffness_factor = "
                              f"{self.stiffness_factor} are invalid: expected 0 < prep_stiffness_factor <= "
@@ -354,8 +379,9 @@ def unbalanced_force_ratio(clump_ids, gravity=(0, 0, -G)):
     from yade import O, Vector3
     gv = Vector3(*gravity)
     f = O.forces.f
-    res = [(sum((f(m) for m in O.bodies[c].shape.members.keys()), Vector3(0, 0, 0)) + O.bodies[c].state.mass * gv).norm()
-           for c in clump_ids]
+    weight = true_masses()   # mass-scaled grains weigh their true mass
+    res = [(sum((f(m) for m in O.bodies[c].shape.members.keys()), Vector3(0, 0, 0))
+            + weight.get(c, O.bodies[c].state.mass) * gv).norm() for c in clump_ids]
     b = O.bodies
     contact = [(I.phys.normalForce + I.phys.shearForce).norm() for I in O.interactions
                if I.isReal and (b[I.id1].isClumpMember or b[I.id2].isClumpMember)]
@@ -391,18 +417,86 @@ def scale_contact_stiffness(factor):
         ph.linearShearForce = ph.linearShearForce * factor
 
 
-def restore_stiffness(factor, steps_per_doubling, show=None, to=1.0):
-    """Bring contact stiffness scaled by `factor` (< to) up to `to` x its true value,
-    doubling it every `steps_per_doubling` steps (all at once would turn the soft overlaps
-    into a blast). show(current factor) is called after each doubling."""
+def rescale_stiffness(factor, to, steps_per_doubling, show=None):
+    """Bring the contact stiffness, now `factor` x its true value, to `to` x it, doubling or
+    halving it every `steps_per_doubling` steps (all at once would turn the soft overlaps
+    into a blast, or let the sample sag at once). show(current factor) is called after each
+    step. Returns the final factor (`to`)."""
     from yade import O
-    while factor < to * (1 - 1e-12):
-        step = min(2.0, to / factor)
+    if not (factor > 0 and to > 0):
+        raise ValueError(f"stiffness factors {factor} -> {to} are invalid: expected factors > 0")
+    while abs(math.log(to / factor)) > 1e-12:
+        step = min(2.0, max(0.5, to / factor))
         scale_contact_stiffness(step)
         factor *= step
         O.run(steps_per_doubling, True)
         if show:
             show(factor)
+    return to
+
+
+TRUE_WEIGHT_LABEL = "trueWeight"
+
+
+def true_masses():
+    """{body id: true mass [kg]} of the mass-scaled bodies (the TrueWeight engine's table)."""
+    from yade import O
+    for e in O.engines:
+        if e.__class__.__name__ == "TrueWeight":
+            return dict(zip(e.ids, e.trueMasses))
+    return {}
+
+
+def scale_small_grain_masses(clump_ids, sizes_m, d50_m, gravity=(0, 0, -G)):
+    """Mass scaling of the grains finer than d50: each clump of sieve size d < d50 gets its
+    mass and inertia x (d50 / d)^3, so that its critical time step (sqrt(m / k), the same
+    contact stiffness k whatever its size) is that of a d50 grain of its shape; the grains
+    that carry the load, d50 and coarser, keep theirs. Their weight stays true: a TrueWeight
+    engine (labelled trueWeight, before NewtonIntegrator) adds (m_true - m) g. Contacts'
+    dashpot masses are refreshed. Returns what the summary states."""
+    from yade import O, Vector3
+    from yade.wrapper import TrueWeight
+    from . import bonds
+    if true_masses():
+        raise RuntimeError("the grains' masses are scaled already (a TrueWeight engine is in O.engines)")
+    ids, true, total, scaled_mass, top = [], [], 0.0, 0.0, 1.0
+    for c, d in zip(clump_ids, sizes_m):
+        st = O.bodies[c].state
+        total += st.mass
+        if d >= d50_m:
+            continue
+        f = (d50_m / d) ** 3
+        ids.append(c)
+        true.append(st.mass)
+        scaled_mass += st.mass
+        st.mass = st.mass * f
+        st.inertia = st.inertia * f
+        top = max(top, f)
+    bonds.insert_before_integrator(TrueWeight(ids=ids, trueMasses=true, gravity=Vector3(*gravity), label=TRUE_WEIGHT_LABEL))
+    bonds.refresh_effective_masses()
+    return dict(mass_scaled_grains=len(ids), mass_scaled_share_of_mass=scaled_mass / total if total else 0.0,
+                max_mass_scale=top)
+
+
+def set_contact_damping(material_label, normal_ratio, shear_ratio=0.0):
+    """The critical-damping ratios of the contact dashpots of material `material_label` (the
+    grains'), on the material and on every existing contact (each takes the smaller of its
+    bodies' ratios, as the contact law does: contacts with walls and grids, whose materials
+    have none, stay undamped), with the contacts' masses refreshed."""
+    from yade import O
+    from . import bonds
+    mats = [m for m in O.materials if m.label == material_label]
+    if not mats:
+        raise LookupError(f"no material labelled {material_label!r} in O.materials")
+    for m in mats:
+        m.normalDampingRatio, m.shearDampingRatio = normal_ratio, shear_ratio
+    for i in O.interactions:
+        if not i.isReal or not hasattr(i.phys, "normalDampingRatio"):
+            continue
+        m1, m2 = O.bodies[i.id1].material, O.bodies[i.id2].material
+        i.phys.normalDampingRatio = min(m1.normalDampingRatio, m2.normalDampingRatio)
+        i.phys.shearDampingRatio = min(m1.shearDampingRatio, m2.shearDampingRatio)
+    bonds.refresh_effective_masses()
 
 
 def set_grain_friction(material_id, friction):
@@ -607,12 +701,11 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
     # Table 3's stiffness back, doubling every restore_steps under the compaction stress (a
     # sudden x1000 would turn the soft overlaps into a blast)
     t1, it0 = time.time(), O.iter
-    restore_stiffness(p.prep_stiffness_factor, p.restore_steps,
-                      (lambda f: print(f"  stiffness x{f:.4g}: step {O.iter}  plate {box.plate_bottom_z() * 1e3:.2f} mm  "
-                                       f"stress {servo.measuredStress / 1e3:.2f} kPa  dt {O.dt:.2e} s  "
-                                       f"{time.time() - t0:6.0f} s", flush=True)) if progress else None,
-                      to=p.stiffness_factor)
-    s["stiffness_factor"] = p.stiffness_factor
+    s["stiffness_factor"] = rescale_stiffness(
+        p.prep_stiffness_factor, contact_stiffness_factor(p, p.compaction_stress_Pa), p.restore_steps,
+        (lambda f: print(f"  stiffness x{f:.4g}: step {O.iter}  plate {box.plate_bottom_z() * 1e3:.2f} mm  "
+                         f"stress {servo.measuredStress / 1e3:.2f} kPa  dt {O.dt:.2e} s  "
+                         f"{time.time() - t0:6.0f} s", flush=True)) if progress else None)
     check_calm(cids, "stiffness restored")
     if grid is not None:
         s.update(release_grid(grid, p.grid_mass_scale))

@@ -45,8 +45,10 @@ def test_summary_keys_ranges_and_files(tiny_run):
     assert summary["shear_strain_at_peak"] in [r["shear_strain"] for r in rows]     # the peak is a recorded row
     assert abs(summary["normal_strain_at_10pct"]) < 0.1
     assert summary["n_clumps"] > 100 and summary["n_grid_spheres"] > 100
+    d50 = SMALL.curve.size_at(50) / 1e3
     assert summary["max_inertial_number"] == pytest.approx(
-        sb.inertial_number(0.2, SMALL.curve.size_at(50) / 1e3, SMALL.params.density_kg_m3, 6.7e3), rel=1e-6)
+        sb.inertial_number(0.2, d50, SMALL.params.density_kg_m3, 6.7e3, band_thickness_d50=summary["shear_band_m"] / d50),
+        rel=1e-6)
     assert summary["seconds"] > 0
     s = summary["sample"]
     assert s["grid_mass_scale"] >= 1 and s["timestep_after_release_s"] <= s["grains_timestep_s"] * (1 + 1e-9)
@@ -174,6 +176,13 @@ def test_shear_velocity_is_the_cases_or_the_presets_inertial_numbers():
     assert sb.inertial_number(v, 0.02, 2350.0, 6.7e3) == pytest.approx(i, rel=1e-12)   # any d50: band of 10 d50
     assert campaign.shear_velocity(campaign.ShearCase(), 2350.0, preset=SMALL) == pytest.approx(
         sb.quasi_static_velocity(2350.0, 6.7e3, SMALL.shear_inertial_number), rel=1e-12)
+    # over a band capped at the sample's height: I of the velocity over that band is the preset's
+    v = campaign.shear_velocity(campaign.ShearCase(), 2350.0, d50_m=0.024, sample_height_m=0.186)
+    assert campaign.shear_band_m(0.024, 0.186) == 0.186 and campaign.shear_band_m(0.01, 0.186) == pytest.approx(0.1)
+    assert sb.inertial_number(v, 0.024, 2350.0, 6.7e3, band_thickness_d50=0.186 / 0.024) == pytest.approx(i, rel=1e-12)
+    # a case's own inertial number
+    v = campaign.shear_velocity(campaign.ShearCase(inertial_number=4e-3), 2350.0)
+    assert sb.inertial_number(v, 0.02, 2350.0, 6.7e3) == pytest.approx(4e-3, rel=1e-12)
 
 
 def test_bad_cases_are_refused():

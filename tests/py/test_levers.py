@@ -1,0 +1,140 @@
+"""The quasi-static levers of a shear test on a small unreinforced sample: the stiffness
+number, the small grains' mass scaling with their weight kept true, the contact dashpots,
+the shear band, and the store of prepared samples through which tests differing only in
+their levers shear the same grains; a test resumed from its checkpoint goes on with them."""
+import dataclasses
+import json
+import math
+import os
+
+import pytest
+from yade import O, utils
+from yade.wrapper import TrueWeight
+
+from yade_geogrid import bonds, campaign, materials, shearbox as sb, subballast as sbl
+
+from test_subballast import SMALL, SMALL_BOX
+
+KAPPA = 2e4
+LEVERS = campaign.ShearCase(grid="none", normal_stress_Pa=6.7e3, preset="quick", seed=4, distance_m=0.002,
+                            velocity_m_s=0.2, checkpoint_mm=1.0, servo_integral_steps=100, stiffness_number=KAPPA,
+                            mass_scaling=True, contact_damping_ratio=0.2)
+PLAIN = dataclasses.replace(LEVERS, stiffness_number=None, mass_scaling=None, contact_damping_ratio=None)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    root = str(tmp_path_factory.mktemp("levers"))
+    store = os.path.join(root, "samples")
+    plain = campaign.run_shear(PLAIN, os.path.join(root, "plain"), preset=SMALL, geometry=SMALL_BOX, progress=False,
+                               samples_dir=store)
+    out = os.path.join(root, "levers")
+    first = campaign.run_shear(LEVERS, out, preset=SMALL, geometry=SMALL_BOX, progress=False, samples_dir=store,
+                               stop_after_m=0.001)
+    with open(os.path.join(out, "state.json")) as fh:
+        state = json.load(fh)
+    # what the checkpoint holds, as the resumed run loads it
+    sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
+    resumed = scene_levers(state)
+    summary = campaign.run_shear(LEVERS, out, preset=SMALL, geometry=SMALL_BOX, progress=False, samples_dir=store)
+    return root, store, plain, first, state, resumed, summary
+
+
+def scene_levers(state):
+    """The levers as the current scene holds them."""
+    grain = [m for m in O.materials if m.label == "grains"][0]
+    kn = sorted({round(i.phys.linearKn, 6) for i in O.interactions if i.isReal
+                 and O.bodies[i.id1].isClumpMember and O.bodies[i.id2].isClumpMember})
+    tw = [e for e in O.engines if isinstance(e, TrueWeight)]
+    return dict(grain_contact_kn=kn, damping=grain.normalDampingRatio, true_weight=len(tw[0].ids) if tw else 0)
+
+
+def test_tests_differing_in_levers_shear_the_same_prepared_sample(runs):
+    root, store, plain, first, state, resumed, summary = runs
+    assert state["sample_from_store"] == os.path.join(store, campaign.sample_key(LEVERS, SMALL))
+    with open(os.path.join(root, "plain", "prepared.yade.gz"), "rb") as a, \
+            open(os.path.join(root, "levers", "prepared.yade.gz"), "rb") as b:
+        assert a.read() == b.read()
+    assert plain["levers"]["stiffness_number"] is None and not plain["levers"]["small_grain_mass_scaling"]
+
+
+def test_stiffness_number_sets_every_grain_contact(runs):
+    root, store, plain, first, state, resumed, summary = runs
+    lev = summary["levers"]
+    d50 = state["d50_m"]
+    # kappa x sigma_n x d50 for a grain-grain contact, to rounding
+    assert lev["grain_contact_kn_N_m"] == pytest.approx(KAPPA * 6.7e3 * d50, rel=1e-12)
+    assert lev["stiffness_number_at_normal_stress"] == pytest.approx(KAPPA, rel=1e-12)
+    assert resumed["grain_contact_kn"] and all(k == pytest.approx(KAPPA * 6.7e3 * d50, rel=1e-9)
+                                               for k in resumed["grain_contact_kn"])
+    # without the lever, the preset's factor on Table 3 at every normal stress
+    assert plain["levers"]["stiffness_factor"] == SMALL.stiffness_factor
+
+
+def test_a_resumed_test_goes_on_with_its_levers(runs):
+    root, store, plain, first, state, resumed, summary = runs
+    assert first is None and summary is not None
+    assert resumed["damping"] == pytest.approx(0.2) and resumed["true_weight"] == summary["levers"]["mass_scaled_grains"] > 0
+    assert summary["levers"]["contact_damping_ratio"] == pytest.approx(0.2)
+
+
+def test_mass_scaling_of_the_finer_grains_only(runs):
+    root, store, plain, first, state, resumed, summary = runs
+    lev = summary["levers"]
+    finer = [d for d in state["sizes_m"] if d < state["d50_m"]]
+    assert lev["mass_scaled_grains"] == len(finer)
+    # d50 passes half the mass: the scaled grains are about half the sample's mass (the
+    # sample follows its curve within a few %, test_subballast)
+    assert lev["mass_scaled_share_of_mass"] == pytest.approx(0.5, abs=0.05)
+    assert lev["max_mass_scale"] == pytest.approx(max((state["d50_m"] / d) ** 3 for d in finer), rel=1e-12)
+
+
+def test_shear_band_is_the_sample_height_when_10_d50_exceed_it(runs):
+    root, store, plain, first, state, resumed, summary = runs
+    h = state["sample"]["sample_height_m"]
+    assert summary["shear_band_m"] == pytest.approx(min(10 * state["d50_m"], h))
+    assert summary["max_inertial_number"] == pytest.approx(
+        sb.inertial_number(0.2, state["d50_m"], state["density_kg_m3"], 6.7e3,
+                           band_thickness_d50=summary["shear_band_m"] / state["d50_m"]), rel=1e-9)
+
+
+def test_true_weight_keeps_a_scaled_grain_at_its_true_weight():
+    # a clump of two spheres resting on a fixed box, its mass and inertia x 8: at rest the
+    # box carries the true weight, and in free fall the clump accelerates at g / 8
+    mat = O.materials.append(materials.make_material(materials.SUBBALLAST.replace(kn_N_m=1e6, ks_N_m=5e5)))
+    O.bodies.append(utils.box((0, 0, -1e-3), (0.05, 0.05, 1e-3), fixed=True, material=mat))
+    c, _ = O.bodies.appendClumped([utils.sphere((0, 0, 5e-3), 5e-3, material=mat),
+                                   utils.sphere((4e-3, 0, 5e-3), 5e-3, material=mat)])
+    O.engines = bonds.engines(damping=0.7, gravity=(0, 0, -9.81))
+    true_mass = O.bodies[c].state.mass
+    info = sbl.scale_small_grain_masses([c], [0.005], 0.010)
+    assert info["mass_scaled_grains"] == 1 and info["max_mass_scale"] == pytest.approx(8.0)
+    assert O.bodies[c].state.mass == pytest.approx(8 * true_mass)
+    O.dt = 1e-5
+    O.run(20000, True)
+    fz = O.forces.f(0)[2]
+    assert -fz == pytest.approx(true_mass * 9.81, rel=1e-3)   # at rest: the box carries m_true g
+    assert sbl.true_masses() == pytest.approx({c: true_mass})
+    O.bodies.erase(0)   # free fall, undamped
+    bonds.labelled("newton").damping = 0.0
+    v0 = O.bodies[c].state.vel[2]
+    O.run(100, True)
+    a = (O.bodies[c].state.vel[2] - v0) / (100 * O.dt)
+    assert a == pytest.approx(-9.81 / 8, rel=1e-6)
+    with pytest.raises(RuntimeError, match="scaled already"):
+        sbl.scale_small_grain_masses([c], [0.005], 0.010)
+
+
+def test_stiffness_number_factor_and_bad_levers():
+    p = dataclasses.replace(SMALL, stiffness_number=1e4)
+    d50 = p.curve.size_at(50) / 1000
+    for s in (6.7e3, 45e3):
+        assert sbl.contact_stiffness_factor(p, s) * p.params.kn_N_m / 2 == pytest.approx(1e4 * s * d50, rel=1e-12)
+    with pytest.raises(ValueError, match="stiffness_number = -1"):
+        dataclasses.replace(SMALL, stiffness_number=-1.0)
+    with pytest.raises(ValueError, match="contact_damping_ratio = 1.5"):
+        dataclasses.replace(SMALL, contact_damping_ratio=1.5)
+    with pytest.raises(ValueError, match="stiffness number = 0"):
+        campaign.ShearCase(stiffness_number=0.0)
+    with pytest.raises(ValueError, match="inertial number = 2"):
+        campaign.ShearCase(inertial_number=2.0)
