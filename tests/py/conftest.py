@@ -1,4 +1,5 @@
-"""pytest on YADE's Python: one YADE per test session, the scene reset before each test."""
+"""pytest on YADE's Python: one YADE per test session, the scene reset before each test.
+Test files that need no YADE (plain Python on run folders) also run under a plain python3."""
 import os
 import sys
 
@@ -6,12 +7,17 @@ import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "py"))
 
-import yade  # noqa: E402  (needs PYTHONPATH with YADE's py directory, set by CTest)
-from yade import O  # noqa: E402
+try:
+    import yade  # noqa: E402,F401  (needs PYTHONPATH with YADE's py directory, set by CTest)
+    from yade import O  # noqa: E402
+except ImportError:   # plain python3: only the files that do not import YADE can run
+    O = None
 
 
 @pytest.fixture(autouse=True)
 def fresh_scene():
-    O.reset()
+    if O is not None:
+        O.reset()
     yield
-    O.reset()
+    if O is not None:
+        O.reset()
