@@ -79,9 +79,81 @@ def drum_inputs(where, radius_m=0.075, length_m=0.05, segments=64, r_m=1.5e-3):
                     (f1 if x < 0 else f2).write(f"{x:.9g} {y:.9g} {z:.9g} {r_m:.9g}\n")
 
 
+def yade_collider():
+    """Replace the scene's collider by YADE's InsertionSortCollider with the same bound
+    functors and stride settings (verletDist, targetInterv, ...), keeping its label."""
+    from yade.wrapper import Collider, InsertionSortCollider
+    eng = list(O.engines)
+    k = [i for i, e in enumerate(eng) if isinstance(e, Collider)][0]
+    old = eng[k]
+    eng[k] = InsertionSortCollider(list(old.boundDispatcher.functors), label=old.label, verletDist=old.verletDist,
+                                   targetInterv=old.targetInterv, minSweepDistFactor=old.minSweepDistFactor,
+                                   updatingDispFactor=old.updatingDispFactor)
+    O.engines = eng
+
+
+def interaction_kinds():
+    """Counts of the scene's interactions by kind: parallel bonds (intact), real contacts
+    grain-grain, grain-grid, grid-grid (unbonded), with a wall (box) and other, and the
+    potential ones (in the container, not real: boxes overlap, no contact)."""
+    from yade_geogrid import micromechanics as mm
+
+    def kind(b):
+        if b.shape.__class__.__name__ == "Box":
+            return "wall"
+        return "grid" if b.groupMask & mm.GRID_MASK else "grain"
+    n = dict(bond=0, grain_grain=0, grain_grid=0, grid_grid=0, wall=0, potential=0)
+    for i in O.interactions:
+        if not i.isReal:
+            n["potential"] += 1
+        elif getattr(i.phys, "pbState", 0) == 3:
+            n["bond"] += 1
+        else:
+            k = sorted((kind(O.bodies[i.id1]), kind(O.bodies[i.id2])))
+            n["wall" if "wall" in k else "_".join(k)] += 1
+    n["total"] = len(O.interactions)
+    return n
+
+
+class PerfProfile:
+    """Samples this process with `perf record` (cpu-clock, ~1 kHz, every thread) from start()
+    to stop(); stop() returns the functions taking at least `limit` percent of the samples,
+    as [(percent, symbol)], or None when perf is not available."""
+
+    def __init__(self, limit=0.3):
+        self.limit, self.proc = limit, None
+
+    def start(self):
+        import shutil
+        import subprocess
+        if not shutil.which("perf"):
+            return
+        self.path = os.path.join(tempfile.mkdtemp(prefix="perf_"), "perf.data")
+        self.proc = subprocess.Popen(["perf", "record", "-F", "997", "-p", str(os.getpid()), "-o", self.path],
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(1.0)   # perf attaches before the first timed step
+
+    def stop(self):
+        import signal
+        import subprocess
+        if self.proc is None:
+            return None
+        self.proc.send_signal(signal.SIGINT)
+        self.proc.wait()
+        rep = subprocess.run(["perf", "report", "-i", self.path, "--stdio", "--no-children", "--sort", "sym",
+                              "--percent-limit", str(self.limit)], capture_output=True, text=True).stdout
+        out = []
+        for line in rep.splitlines():
+            parts = line.split(None, 2)
+            if len(parts) == 3 and parts[0].endswith("%") and parts[1].startswith("["):
+                out.append((float(parts[0][:-1]), parts[2].strip()))
+        return out
+
+
 def yade_stack():
-    """Replace the scene's parallel-bond law stack by YADE's built-in linear one (FrictMat,
-    Ig2_*_ScGeom, Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack), with
+    """Replace the scene's parallel-bond law stack by YADE's built-in linear one
+    (InsertionSortCollider, FrictMat, Ig2_*_ScGeom, Ip2_FrictMat_FrictMat_FrictPhys,
+    Law2_ScGeom_FrictPhys_CundallStrack), with
     the same density and friction and the same contact stiffnesses: the linear model's, the
     two bodies' kn (ks) in series, given for every pair of materials through Ip2's kn and ks
     MatchMakers (Ip2's own rule, 2 E1 R1 E2 R2 / (E1 R1 + E2 R2), grows with the radii, which
@@ -118,6 +190,7 @@ def yade_stack():
     eng[k] = InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys(kn=kn, ks=ks)],
                              [Law2_ScGeom_FrictPhys_CundallStrack()])
     O.engines = eng
+    yade_collider()
 
 
 def hexa_scene(radius_m):
@@ -192,11 +265,15 @@ def main(case, args):
         O.interactions.clear()   # both stacks start from the positions alone
         if args["stack"] == "yade":
             yade_stack()
+        elif args.get("collider") == "yade":   # the package's stack with YADE's collider
+            yade_collider()
         info["source"] = f"quick unreinforced sample {args['sample']}, consolidated, sheared at {v:g} m/s"
     elif case == "hexa":
         hexa_scene(args["radius_m"])
         if args["stack"] == "yade":
             yade_stack()
+        elif args.get("collider") == "yade":
+            yade_collider()
         info["source"] = f"regular hexagonal packing of {args['radius_m'] * 1e3:g} mm spheres in the quick box"
     else:
         sys.exit(f"throughput_case.py: case {case!r} is unknown: expected yade-clump-triax, yade-dem2020-drum, "
@@ -215,6 +292,11 @@ def main(case, args):
         sys.path.insert(0, here)
         from omp_probe import Probe
         probe = Probe()
+    newton = [e for e in O.engines if e.__class__.__name__ == "NewtonIntegrator"][0]
+    deltas0 = {d[0]: d[1] for d in newton.timingDeltas.data}
+    perf = PerfProfile() if args.get("perf") else None
+    if perf:
+        perf.start()
     for _ in range(blocks):   # the same work in every run of a case: a fixed number of steps, timed in blocks
         if probe:
             probes.append(probe())
@@ -224,7 +306,13 @@ def main(case, args):
     if probe:
         probes.append(probe())
         info["probe_s"] = probes   # before each block and after the last: see Probe.__call__
+    if perf:
+        info["perf_functions"] = perf.stop()
+    info["newton_parts_ns_per_step"] = {d[0]: (d[1] - deltas0.get(d[0], 0)) / (blocks * steps)
+                                        for d in newton.timingDeltas.data}
     O.timingEnabled = False
+    info["interactions"] = interaction_kinds()
+    info["collider"] = next(e.__class__.__name__ for e in O.engines if "Collider" in e.__class__.__name__)
     # the fastest block: on this shared virtual machine the same block of steps takes up to twice
     # as long from one minute to the next, and a disturbance only ever slows it down
     per_step = min(block_s) / steps
@@ -239,7 +327,8 @@ def main(case, args):
         n_contacts=sum(1 for i in O.interactions if i.isReal), steps=steps, blocks=blocks, warmup=warmup, block_s=block_s,
         seconds_per_step=per_step, sphere_steps_per_s=n_spheres / per_step, dt_s=O.dt,
         rss_bytes=rss, bytes_per_sphere=rss / n_spheres, build_s=build_s,
-        engine_shares={k: v / total_ns for k, v in shares.items()}, **info)), flush=True)
+        engine_shares={k: v / total_ns for k, v in shares.items()},
+        engine_ns_per_step={k: v / (blocks * steps) for k, v in shares.items()}, **info)), flush=True)
     os._exit(0)
 
 

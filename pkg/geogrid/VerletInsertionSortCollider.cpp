@@ -117,6 +117,18 @@ void VerletInsertionSortCollider::action()
 		++linPos;
 	}
 	nDeferred = (long)deferred.size();
+
+	// 3. the container in the order of the bodies' ids: the interaction loop then walks the
+	//    bodies (allocated in id order) in memory order, rather than in the order the
+	//    interactions were made; the loop's result does not depend on the order
+	if (sortInteractions) {
+		const auto first = ic->begin(), last = ic->begin() + ic->size();
+		std::sort(first, last, [](const shared_ptr<Interaction>& a, const shared_ptr<Interaction>& b) {
+			return a->getId1() < b->getId1() || (a->getId1() == b->getId1() && a->getId2() < b->getId2());
+		});
+		for (size_t k = 0; k < ic->size(); ++k)
+			(*ic)[k]->linIx = (int)k;
+	}
 }
 
 } // namespace yade

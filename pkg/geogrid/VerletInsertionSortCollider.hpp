@@ -49,6 +49,7 @@ public:
 		"collider finds them again when the boxes overlap anew). The real interactions, and hence every force, are those of "
 		":yref:`InsertionSortCollider`. Pairs involving other shapes (boxes, facets, walls) are kept as YADE keeps them. "
 		"Periodic cells are not supported (an error is raised at the first run).",
+		((bool, sortInteractions, true, Attr::noSave, "Reorder the interaction container by the bodies' ids at every run, so that the interaction loop visits bodies (allocated in id order) in memory order: fewer cache misses than in the order interactions were made. The forces do not depend on it, but their sums on a body are taken in another order (a round-off difference). Default True."))
 		((long, nDeferred, 0, Attr::readonly, "Sphere pairs held back at the last run (boxes overlap, spheres out of reach) [-]."))
 		((long, nPromoted, 0, Attr::readonly, "Held-back pairs put back into the interaction container since this collider was created [-]."))
 		((long, nHeldBack, 0, Attr::readonly, "Potential interactions taken out of the container since this collider was created [-]."))

@@ -54,3 +54,37 @@ def test_yade_stack_gives_every_contact_the_linear_models_stiffness_whatever_the
         assert i.phys.ks == pytest.approx(series(a.ks_N_m, b.ks_N_m), rel=1e-12), (i.id1, i.id2)
         found[labels] = found.get(labels, 0) + 1
     assert found == {("grains", "grains"): 2, ("grains", "walls"): 1}
+
+
+def test_yade_stack_uses_yades_own_collider_with_the_same_settings():
+    mat = O.materials.append(materials.make_material(materials.SUBBALLAST))
+    O.bodies.append(utils.sphere((0, 0, 0), 1e-3, material=mat))
+    O.engines = bonds.engines()
+    old = bonds.labelled("collider")
+    old.verletDist, old.targetInterv = 2e-4, 37
+    _load_script().yade_stack()
+    c = bonds.labelled("collider")
+    assert type(c).__name__ == "InsertionSortCollider"
+    assert c.verletDist == 2e-4 and c.targetInterv == 37
+    assert [type(f).__name__ for f in c.boundDispatcher.functors] == ["Bo1_Sphere_Aabb", "Bo1_Box_Aabb"]
+
+
+def test_interaction_kinds_counts_bonds_contacts_and_potential_pairs():
+    from yade_geogrid import micromechanics as mm
+    grid = O.materials.append(materials.make_material(materials.GEOGRID))
+    grain = O.materials.append(materials.make_material(materials.SUBBALLAST))
+    r = 1e-3
+    a = O.bodies.append(utils.sphere((0, 0, 0), r, material=grid))
+    b = O.bodies.append(utils.sphere((2 * r, 0, 0), r, material=grid))
+    for i in (a, b):
+        O.bodies[i].groupMask |= mm.GRID_MASK
+    z = 3 ** 0.5 * r - 1e-6
+    O.bodies.append(utils.sphere((r, 0, z), r, material=grain))   # touches both grid spheres
+    O.bodies.append(utils.sphere((r, 0, z + 2 * r - 1e-6), r, material=grain))   # touches that grain
+    O.bodies.append(utils.box((r, 0, -r - 0.5e-3 + 1e-6), (3e-3, 3e-3, 0.5e-3), fixed=True, material=grain))
+    O.engines = bonds.engines()
+    O.dt = 1e-9
+    bonds.bond_all()
+    n = _load_script().interaction_kinds()
+    assert n["bond"] == 1 and n["grain_grid"] == 2 and n["grain_grain"] == 1 and n["wall"] == 2
+    assert n["total"] == sum(v for k, v in n.items() if k != "total")
