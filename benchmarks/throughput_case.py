@@ -103,7 +103,7 @@ def interaction_kinds():
             return "wall"
         return "grid" if b.groupMask & mm.GRID_MASK else "grain"
     n = dict(bond=0, grain_grain=0, grain_grid=0, grid_grid=0, wall=0, potential=0)
-    for i in O.interactions:
+    for i in O.interactions.all(False):   # (iterating O.interactions gives the real ones only)
         if not i.isReal:
             n["potential"] += 1
         elif getattr(i.phys, "pbState", 0) == 3:

@@ -85,6 +85,9 @@ def test_interaction_kinds_counts_bonds_contacts_and_potential_pairs():
     O.engines = bonds.engines()
     O.dt = 1e-9
     bonds.bond_all()
+    O.bodies.append(utils.sphere((r + 2.2 * r, 0, z + 2 * r - 1e-6), r, material=grain))   # 0.2 r from the upper grain
+    O.step()
     n = _load_script().interaction_kinds()
+    assert n["potential"] >= 1   # the grain 0.2 r away: boxes overlap, no contact
     assert n["bond"] == 1 and n["grain_grid"] == 2 and n["grain_grain"] == 1 and n["wall"] == 2
     assert n["total"] == sum(v for k, v in n.items() if k != "total")
