@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# The quasi-static protocol's shear tests (benchmarks/lever_check.py compares them): quick
+# preset, unreinforced, 6.7 kPa, on prepared samples of seeds 1-3 shared through a sample
+# store. The candidate stack and one reference per lever, each differing from it in that
+# lever only:
+#   cand         stiffness number 1e4, small-grain mass scaling, grain restitution 0.5, I = 1e-3
+#   kappa4       the same at stiffness number 4e4            (the stiffness lever)
+#   nomass       the same without the mass scaling           (the mass-scaling lever)
+#   nodashpot    the same without contact dashpots           (the dashpot lever)
+#   slow         the same at I = 2.5e-4                      (the rate lever)
+# Every test checkpoints every 2 mm and resumes: the same command goes on where the last one
+# stopped (tests already finished are skipped by the run itself). Run from a checkout that no
+# work on the code changes meanwhile (a git worktree), two tests at a time, one thread each.
+# Usage: benchmarks/lever_runs.sh RUNS_DIR [SEEDS] [KINDS]   (default seeds "1 2 3",
+#        kinds "cand nodashpot kappa4 nomass slow", run in that order, seed by seed)
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+runs=${1:?usage: benchmarks/lever_runs.sh RUNS_DIR [SEEDS] [KINDS]}
+seeds=${2:-1 2 3}
+kinds=${3:-cand nodashpot kappa4 nomass slow}
+mkdir -p "$runs/logs"
+common=(--grid none --preset quick --normal-stress 6700 --checkpoint-mm 2 --servo-integral-steps 25
+        --samples "$runs/samples")
+args() {
+  case "$1" in
+    cand)      echo "--stiffness-number 1e4 --mass-scaling on --restitution 0.5";;
+    kappa4)    echo "--stiffness-number 4e4 --mass-scaling on --restitution 0.5";;
+    nomass)    echo "--stiffness-number 1e4 --mass-scaling off --restitution 0.5";;
+    nodashpot) echo "--stiffness-number 1e4 --mass-scaling on --contact-damping 0";;
+    slow)      echo "--stiffness-number 1e4 --mass-scaling on --restitution 0.5 --inertial-number 2.5e-4";;
+    *) echo "lever_runs.sh: kind '$1' is unknown: expected cand, kappa4, nomass, nodashpot or slow" >&2; exit 2;;
+  esac
+}
+run_one() {
+  local k=${1%%:*} s=${1##*:} out="$runs/${1%%:*}_s${1##*:}"
+  [ -f "$out/summary.json" ] && return 0
+  # shellcheck disable=SC2046
+  GEOGRID_THREADS=1 "$here/scripts/geogrid" shear "${common[@]}" --seed "$s" $(args "$k") --out "$out" \
+    >> "$runs/logs/${k}_s${s}.log" 2>&1 || echo "lever_runs.sh: $k seed $s stopped (see $runs/logs/${k}_s${s}.log)" >&2
+}
+two_at_a_time() {
+  for j in "$@"; do
+    while [ "$(jobs -rp | wc -l)" -ge 2 ]; do wait -n || true; done
+    run_one "$j" &
+  done
+  wait
+}
+# first the first kind of every seed, which prepares that seed's sample into the store (two
+# tests of one seed never prepare it at once), then the others
+first=${kinds%% *}
+phase1=() phase2=()
+for s in $seeds; do
+  phase1+=("$first:$s")
+  for k in $kinds; do
+    [ "$k" = "$first" ] || phase2+=("$k:$s")
+  done
+done
+two_at_a_time "${phase1[@]}"
+two_at_a_time "${phase2[@]}"
