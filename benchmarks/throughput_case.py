@@ -262,8 +262,8 @@ def main(case, args):
         sb.shear_engines(servo, v, damping=preset.shear_damping)
         campaign.add_fabric_recorder(box, os.path.join(tempfile.mkdtemp(), "fabric.csv"), v)
         sb.set_shear_velocity(box, v)
-        O.interactions.clear()   # both stacks start from the positions alone
         if args["stack"] == "yade":
+            O.interactions.clear()   # YADE's stack starts from the positions alone (no bonds: unreinforced samples)
             yade_stack()
         elif args.get("collider") == "yade":   # the package's stack with YADE's collider
             yade_collider()
