@@ -468,28 +468,29 @@ def scale_grid_mass(ids, scale):
     """Set the mass and inertia of the grid spheres `ids` to `scale` (>= 1) x their true values
     (density x 4/3 pi r^3, 2/5 m r^2): mass scaling of the light sheet only, which raises its
     critical time step by sqrt(scale). Their weight stays the true one: for scale > 1 a
-    GravityEngine labelled gridWeight, acting on the grid's mask bit only and placed before
-    NewtonIntegrator, pulls them by -(1 - 1/scale) x NewtonIntegrator.gravity (scale 1
-    removes it). Call refresh_timestep afterwards."""
+    TrueWeight engine labelled gridWeight over the grid's spheres, placed before
+    NewtonIntegrator, adds (m_true - m) x NewtonIntegrator.gravity to each (scale 1 removes
+    it; it replaces a GravityEngine of that label, which visited every body of the scene for
+    the grid's mask bit). Call refresh_timestep afterwards."""
     from yade import O
-    from yade.wrapper import GravityEngine
-    from . import micromechanics
+    from yade.wrapper import TrueWeight
     if not scale >= 1:
         raise ValueError(f"grid mass scale = {scale} is invalid: expected a factor >= 1")
+    true = []
     for i in ids:
         b = O.bodies[i]
         r = b.shape.radius
-        m = scale * b.material.density * 4.0 / 3.0 * math.pi * r ** 3
-        b.state.mass = m
-        b.state.inertia = (0.4 * m * r * r,) * 3
+        m = b.material.density * 4.0 / 3.0 * math.pi * r ** 3
+        true.append(m)
+        b.state.mass = scale * m
+        b.state.inertia = (0.4 * scale * m * r * r,) * 3
     eng = [e for e in O.engines if getattr(e, "label", "") != GRID_WEIGHT_LABEL]
     if scale > 1:
         newton = [k for k, e in enumerate(eng) if e.__class__.__name__ == "NewtonIntegrator"]
         if not newton:
             raise RuntimeError("scale_grid_mass: no NewtonIntegrator in O.engines to take the gravity from")
-        g = eng[newton[0]].gravity
-        eng.insert(newton[0], GravityEngine(gravity=-(1.0 - 1.0 / scale) * g, mask=micromechanics.GRID_MASK,
-                                            label=GRID_WEIGHT_LABEL))
+        eng.insert(newton[0], TrueWeight(ids=list(ids), trueMasses=true, gravity=eng[newton[0]].gravity,
+                                         label=GRID_WEIGHT_LABEL))
     O.engines = eng
 
 

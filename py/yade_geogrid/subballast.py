@@ -439,12 +439,14 @@ TRUE_WEIGHT_LABEL = "trueWeight"
 
 
 def true_masses():
-    """{body id: true mass [kg]} of the mass-scaled bodies (the TrueWeight engine's table)."""
+    """{body id: true mass [kg]} of the mass-scaled bodies (the TrueWeight engines' tables:
+    the grains', and the grid's)."""
     from yade import O
+    out = {}
     for e in O.engines:
         if e.__class__.__name__ == "TrueWeight":
-            return dict(zip(e.ids, e.trueMasses))
-    return {}
+            out.update(zip(e.ids, e.trueMasses))
+    return out
 
 
 def scale_small_grain_masses(clump_ids, sizes_m, d50_m, gravity=(0, 0, -G)):
@@ -457,8 +459,8 @@ def scale_small_grain_masses(clump_ids, sizes_m, d50_m, gravity=(0, 0, -G)):
     from yade import O, Vector3
     from yade.wrapper import TrueWeight
     from . import bonds
-    if true_masses():
-        raise RuntimeError("the grains' masses are scaled already (a TrueWeight engine is in O.engines)")
+    if any(getattr(e, "label", "") == TRUE_WEIGHT_LABEL for e in O.engines):
+        raise RuntimeError("the grains' masses are scaled already (a TrueWeight engine labelled trueWeight is in O.engines)")
     ids, true, total, scaled_mass, top = [], [], 0.0, 0.0, 1.0
     for c, d in zip(clump_ids, sizes_m):
         st = O.bodies[c].state

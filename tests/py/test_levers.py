@@ -138,3 +138,26 @@ def test_stiffness_number_factor_and_bad_levers():
         campaign.ShearCase(stiffness_number=0.0)
     with pytest.raises(ValueError, match="inertial number = 2"):
         campaign.ShearCase(inertial_number=2.0)
+
+
+def test_a_mass_scaled_grid_weighs_its_true_weight():
+    # three bonded grid spheres on a fixed box, their mass x 40 (the TG3 sheet's scale in the
+    # quick box): at rest the box carries their true weight, and the grid's weight engine is
+    # a TrueWeight over the grid's spheres alone
+    from yade_geogrid import grids
+    grid = O.materials.append(materials.make_material(materials.GEOGRID))
+    r = 1e-3
+    ids = [O.bodies.append(utils.sphere((2 * r * k, 0, r), r, material=grid)) for k in range(3)]
+    O.bodies.append(utils.box((2 * r, 0, -1e-3), (0.01, 0.01, 1e-3), fixed=True, material=grid))
+    O.engines = bonds.engines(damping=0.7, gravity=(0, 0, -9.81))
+    bonds.bond_all()
+    true = sum(O.bodies[i].state.mass for i in ids)
+    grids.scale_grid_mass(ids, 40.0)
+    assert sum(O.bodies[i].state.mass for i in ids) == pytest.approx(40 * true, rel=1e-12)
+    w = [e for e in O.engines if getattr(e, "label", "") == grids.GRID_WEIGHT_LABEL]
+    assert len(w) == 1 and isinstance(w[0], TrueWeight) and list(w[0].ids) == ids
+    O.dt = 2e-6
+    O.run(20000, True)
+    assert -O.forces.f(len(O.bodies) - 1)[2] == pytest.approx(true * 9.81, rel=1e-3)
+    grids.scale_grid_mass(ids, 1.0)   # scale 1: the true masses, no weight engine
+    assert not [e for e in O.engines if getattr(e, "label", "") == grids.GRID_WEIGHT_LABEL]
