@@ -6,7 +6,8 @@ no mass scaling, no dashpot), compare per sample
   - the mean tau/sigma_n over eps_s = 2-10 % (mean of the 1-mm rows in that window),
   - eps_n at eps_s = 10 % (interpolated between the rows),
   - the mean number of grain contacts during shear (fabric.csv's n_contacts, rows with
-    eps_s > 0),
+    eps_s > 0: the sphere-sphere contacts carrying a normal force, walls left out, i.e. the
+    grain contacts of an unreinforced test),
 
 as relative differences (candidate - reference) / |reference|. The lever is kept when, over
 the samples, the mean relative difference is below 3 % for the first two figures and below
