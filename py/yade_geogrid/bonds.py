@@ -1,7 +1,7 @@
 """Engines and helpers for assemblies of spheres joined by parallel bonds."""
 from yade import O
 from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, ForceResetter, Ig2_Box_Sphere_ScGeom,
-                          Ig2_Sphere_Sphere_ScGeom, InteractionLoop,
+                          Ig2_Sphere_Sphere_ScGeomNoIncrement, InteractionLoop,
                           Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys,
                           Law2_ScGeom6D_ParallelBondPhys_ParallelBond, NewtonIntegrator,
                           VerletInsertionSortCollider)
@@ -20,13 +20,15 @@ def engines(damping=0.0, gravity=(0, 0, 0), extra=()):
     that keeps out of the interaction container the sphere pairs whose boxes overlap but
     which cannot touch before it runs again (the same contacts and forces, fewer pairs for
     the interaction loop to visit). In a scene of one's own, use it wherever
-    InsertionSortCollider would go, with the same arguments.
+    InsertionSortCollider would go, with the same arguments. The sphere-sphere geometry is
+    Ig2_Sphere_Sphere_ScGeomNoIncrement: YADE's Ig2_Sphere_Sphere_ScGeom without the shear
+    increment the parallel-bond law does not read.
     """
     return [
         ForceResetter(),
         VerletInsertionSortCollider([Bo1_Sphere_Aabb(label="bo1s"), Bo1_Box_Aabb()], label="collider"),
         InteractionLoop(
-            [Ig2_Sphere_Sphere_ScGeom(label="ig2ss"), Ig2_Box_Sphere_ScGeom()],
+            [Ig2_Sphere_Sphere_ScGeomNoIncrement(label="ig2ss"), Ig2_Box_Sphere_ScGeom()],
             [Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys(label="ip2pb")],
             [Law2_ScGeom6D_ParallelBondPhys_ParallelBond(label="law2pb")]),
         *extra,

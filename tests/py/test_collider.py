@@ -68,10 +68,11 @@ def run_both(build, steps, every, **collider_attrs):
     return counts, last, b
 
 
-def clump_sample(n_side=5, n_layers=6, seed=3):
+def clump_sample(n_side=5, n_layers=6, seed=3, settle_steps=20000):
     """Clumps of three overlapping spheres (2.5-3.5 mm) on a jittered lattice in a small
-    split box, thrown about at up to 0.3 m/s under gravity, the lower half moving at 0.1 m/s:
-    grains falling, colliding, and then sheared, within 10,000 steps."""
+    split box, thrown about at up to 0.3 m/s and settled for `settle_steps` steps under 10 g
+    with damping (the same in both runs, with this package's collider), then undamped, still
+    under 10 g, with the lower half moving at 0.1 m/s: a packed sample, sheared."""
     rng = np.random.default_rng(seed)
     g = sb.BoxGeometry(length_m=0.06, width_m=0.06, height_m=0.04, headroom_m=0.05)
     box = sb.build_box(g)
@@ -91,9 +92,11 @@ def clump_sample(n_side=5, n_layers=6, seed=3):
                 cid, _ = O.bodies.appendClumped([utils.sphere(tuple(x), float(rr), material=mat)
                                                  for x, rr in zip(centres, r)])
                 O.bodies[cid].state.vel = tuple(rng.uniform(-0.3, 0.3, 3))
-    O.engines = bonds.engines(damping=0.0, gravity=(0, 0, -9.81))
-    sb.set_shear_velocity(box, 0.1)
+    O.engines = bonds.engines(damping=0.7, gravity=(0, 0, -98.1))
     O.dt = 5e-6   # about 0.3 x the critical step of the lightest sphere on kn = 1e6 N/m
+    O.run(settle_steps, True)
+    bonds.labelled("newton").damping = 0.0   # (10 g kept: at 1 g the pile, pressed for 10 g, would spring apart)
+    sb.set_shear_velocity(box, 0.1)
 
 
 def loaded_grid(n=16, r=1e-3):
@@ -115,8 +118,14 @@ def loaded_grid(n=16, r=1e-3):
 
 
 def test_clump_sample_identical_to_yade_collider_over_10000_steps():
-    counts, collider, _ = run_both(clump_sample, 10_000, 100)
-    print("mean interactions", counts, "promoted", collider.nPromoted, "held back", collider.nHeldBack)
+    counts, collider, snaps = run_both(clump_sample, 10_000, 100)
+    print("mean interactions", counts, "promoted", collider.nPromoted, "held back", collider.nHeldBack,
+          "real contacts per snapshot", min(len(r) for r, _ in snaps), "-", max(len(r) for r, _ in snaps))
+    n_real = [len(real) for real, _ in snaps]
+    print("real contacts at the snapshots", n_real[::10])
+    # a settling, sheared pile: tens to a couple of hundred contacts at each compared step (and
+    # every body state equal at every snapshot: a contact missed at any step would show there)
+    assert sum(n_real) / len(n_real) > 50
     assert collider.nPromoted > 100 and collider.nHeldBack > 100   # both paths were exercised
     # the container holds far fewer interactions: the loop visits fewer pairs
     assert counts["VerletInsertionSortCollider"] < 0.6 * counts["InsertionSortCollider"], counts
@@ -197,3 +206,30 @@ def test_periodic_scene_is_refused_before_any_step():
     O.dt = 1e-6
     with pytest.raises(RuntimeError, match="periodic.*expected an aperiodic scene"):
         O.step()
+
+
+def test_geometry_without_shear_increment_gives_the_same_contacts_to_the_last_bit():
+    # the package's sphere-sphere geometry functor against YADE's on the clump sample: the
+    # parallel-bond law reads no shear increment, so every force and state is the same
+    from yade.wrapper import Ig2_Box_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom
+    snaps = {}
+    for yades in (True, False):
+        O.reset()
+        clump_sample()
+        if yades:
+            loop = [e for e in O.engines if isinstance(e, InteractionLoop)][0]
+            law, phys = loop.lawDispatcher.functors, loop.physDispatcher.functors
+            eng = list(O.engines)
+            eng[eng.index(loop)] = InteractionLoop([Ig2_Sphere_Sphere_ScGeom(label="ig2ss"), Ig2_Box_Sphere_ScGeom()],
+                                                   list(phys), list(law))
+            O.engines = eng
+        assert type(bonds.labelled("ig2ss")).__name__ == ("Ig2_Sphere_Sphere_ScGeom" if yades else
+                                                          "Ig2_Sphere_Sphere_ScGeomNoIncrement")
+        sorted_loop()
+        out = []
+        for _ in range(20):
+            O.run(250, True)
+            out.append(snapshot())
+        snaps[yades] = out
+    assert snaps[True] == snaps[False]
+    assert sum(len(real) for real, _ in snaps[False]) / len(snaps[False]) > 30   # contacts there were
