@@ -9,10 +9,11 @@
 #   nodashpot    the same without contact dashpots           (the dashpot lever)
 #   slow         the same at I = 2.5e-4                      (the rate lever)
 # Every test checkpoints every 2 mm and resumes: the same command goes on where the last one
-# stopped (tests already finished are skipped by the run itself). Run from a checkout that no
-# work on the code changes meanwhile (a git worktree), two tests at a time, one thread each.
+# stopped (finished tests are skipped, and so are tests another invocation is running). Run
+# from a checkout that no work on the code changes meanwhile (a git worktree), two tests at a
+# time, one thread each.
 # Usage: benchmarks/lever_runs.sh RUNS_DIR [SEEDS] [KINDS]   (default seeds "1 2 3",
-#        kinds "cand nodashpot kappa4 nomass slow", run in that order, seed by seed)
+#        kinds "cand nodashpot kappa4 nomass slow", run in that order, each over the seeds)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 runs=${1:?usage: benchmarks/lever_runs.sh RUNS_DIR [SEEDS] [KINDS]}
@@ -32,11 +33,21 @@ args() {
   esac
 }
 run_one() {
-  local k=${1%%:*} s=${1##*:} out="$runs/${1%%:*}_s${1##*:}"
+  local k=${1%%:*} s=${1##*:}
+  local out="$runs/${k}_s$s"
   [ -f "$out/summary.json" ] && return 0
+  # a test that another invocation is running (its process, or its lock) is left to it
+  pgrep -f -- "--out $out\$" >/dev/null && return 0
+  # a test of a seed whose sample is still being prepared (by the first test of that seed)
+  # waits for it, at most two hours (then it prepares the sample itself)
+  local waited=0
+  while [ "$k" != "$first" ] && [ ! -f "$runs/samples/quick_none_s$s/prepared.json" ] && [ $waited -lt 7200 ]; do
+    sleep 30; waited=$((waited + 30))
+  done
   # shellcheck disable=SC2046
-  GEOGRID_THREADS=1 "$here/scripts/geogrid" shear "${common[@]}" --seed "$s" $(args "$k") --out "$out" \
-    >> "$runs/logs/${k}_s${s}.log" 2>&1 || echo "lever_runs.sh: $k seed $s stopped (see $runs/logs/${k}_s${s}.log)" >&2
+  flock -n "$runs/logs/${k}_s$s.lock" env GEOGRID_THREADS=1 "$here/scripts/geogrid" shear "${common[@]}" --seed "$s" \
+    $(args "$k") --out "$out" >> "$runs/logs/${k}_s$s.log" 2>&1 \
+    || echo "lever_runs.sh: $k seed $s stopped or running elsewhere (see $runs/logs/${k}_s$s.log)" >&2
 }
 two_at_a_time() {
   for j in "$@"; do
@@ -45,15 +56,13 @@ two_at_a_time() {
   done
   wait
 }
-# first the first kind of every seed, which prepares that seed's sample into the store (two
-# tests of one seed never prepare it at once), then the others
+# lever by lever, each over every seed (the first kind prepares each seed's sample into the
+# store; the others of that seed wait for it), two tests at a time
 first=${kinds%% *}
-phase1=() phase2=()
-for s in $seeds; do
-  phase1+=("$first:$s")
-  for k in $kinds; do
-    [ "$k" = "$first" ] || phase2+=("$k:$s")
+queue=()
+for k in $kinds; do
+  for s in $seeds; do
+    queue+=("$k:$s")
   done
 done
-two_at_a_time "${phase1[@]}"
-two_at_a_time "${phase2[@]}"
+two_at_a_time "${queue[@]}"
