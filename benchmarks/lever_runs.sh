@@ -49,10 +49,17 @@ run_one() {
     $(args "$k") --out "$out" >> "$runs/logs/${k}_s$s.log" 2>&1 \
     || echo "lever_runs.sh: $k seed $s stopped or running elsewhere (see $runs/logs/${k}_s$s.log)" >&2
 }
+busy() {   # tests going: this invocation's, or any test writing under RUNS_DIR
+  local mine theirs
+  mine=$(jobs -rp | wc -l)
+  theirs=$(pgrep -fc -- "geogrid.py shear .*--out $runs/" || true)
+  echo $(( mine > theirs ? mine : theirs ))
+}
 two_at_a_time() {
   for j in "$@"; do
-    while [ "$(jobs -rp | wc -l)" -ge 2 ]; do wait -n || true; done
+    while [ "$(busy)" -ge 2 ]; do sleep 15; done
     run_one "$j" &
+    sleep 2
   done
   wait
 }
