@@ -83,15 +83,25 @@ class ShearCase:
                              "(0: no integral part)")
 
 
-def shear_preset(case: ShearCase, preset=None):
-    """The preset a test shears with: case.preset's (or `preset`) with the case's friction and
-    the levers it sets."""
+def preparation_preset(case: ShearCase, preset=None):
+    """The preset a test's sample is prepared with: case.preset's (or `preset`) with the
+    case's friction; the levers never change the preparation."""
     p = preset or subballast.preset(case.preset)
-    if case.friction is not None:
-        p = replace(p, params=p.params.replace(friction=case.friction))
+    return p if case.friction is None else replace(p, params=p.params.replace(friction=case.friction))
+
+
+def shear_preset(case: ShearCase, preset=None):
+    """The preset a test shears with: its preparation_preset with the levers the case sets.
+    ValueError when the stiffness number asks for a stiffer contact than Table 3's at the
+    case's normal stress."""
     levers = dict(shear_inertial_number=case.inertial_number, stiffness_number=case.stiffness_number,
                   contact_damping_ratio=case.contact_damping_ratio, small_grain_mass_scaling=case.mass_scaling)
-    return replace(p, **{k: v for k, v in levers.items() if v is not None})
+    p = replace(preparation_preset(case, preset), **{k: v for k, v in levers.items() if v is not None})
+    f = subballast.contact_stiffness_factor(p, case.normal_stress_Pa)
+    if f > 1:
+        raise ValueError(f"stiffness number {p.stiffness_number} at {case.normal_stress_Pa} Pa asks for {f:.3g} x "
+                         "Table 3's contact stiffness: expected at most 1 x it (a smaller stiffness number)")
+    return p
 
 
 def _state(out_dir):
@@ -174,7 +184,7 @@ def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True
     if state["grid_ids"]:   # the preparation's grid mass scale and weight, and the bonded sheet's time step
         grids.scale_grid_mass(state["grid_ids"], state["sample"]["grid_mass_scale"])
         grids.refresh_timestep(state["grid_ids"])
-    levers = apply_levers(box, servo, state, normal_stress_Pa, preset, progress)
+    levers = apply_levers(servo, state, normal_stress_Pa, preset, progress)
     t_c, last = time.time(), [0.0]
 
     def show(it, stress, ub):
@@ -187,11 +197,12 @@ def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True
     sb.servo_for_packed_sample(servo)
     sb.consolidate(box, servo, unbalanced_force=lambda: subballast.unbalanced_force_ratio(state["clump_ids"]),
                    progress=show)
+    levers["timestep_s"] = O.dt   # the time stepper's, once it has adapted over the consolidation
     state["levers"] = levers
     return box, servo
 
 
-def apply_levers(box, servo, state, normal_stress_Pa, preset, progress=True):
+def apply_levers(servo, state, normal_stress_Pa, preset, progress=True):
     """The quasi-static levers of `preset` on a loaded prepared sample, before it is
     consolidated: the contact stiffness brought from the preparation's to the one of the
     stiffness number at normal_stress_Pa (halving or doubling every preset.restore_steps under
@@ -199,15 +210,11 @@ def apply_levers(box, servo, state, normal_stress_Pa, preset, progress=True):
     grains' time step at that stiffness. Returns what the run states (DIR/state.json's
     'levers', the summary's)."""
     from yade import O
-    from . import bonds, shearbox as sb
+    from . import bonds
     out = dict(stiffness_number=preset.stiffness_number, contact_damping_ratio=preset.contact_damping_ratio,
                contact_damping_ratio_shear=preset.contact_damping_ratio_shear,
                small_grain_mass_scaling=preset.small_grain_mass_scaling)
     f0, f1 = state["sample"]["stiffness_factor"], subballast.contact_stiffness_factor(preset, normal_stress_Pa)
-    if f1 > 1:
-        raise ValueError(f"stiffness number {preset.stiffness_number} at {normal_stress_Pa} Pa asks for {f1:.3g} x "
-                         "Table 3's contact stiffness: expected at most 1 x it (a smaller stiffness number)")
-    servo.dead = False
     out["stiffness_factor"] = subballast.rescale_stiffness(
         f0, f1, preset.restore_steps,
         (lambda f: print(f"  stiffness x{f:.4g}: step {O.iter}  plate {servo.measuredStress / 1e3:.2f} kPa  dt {O.dt:.2e} s",
@@ -221,8 +228,6 @@ def apply_levers(box, servo, state, normal_stress_Pa, preset, progress=True):
                                                        gravity=bonds.labelled("newton").gravity))
     if state["grid_ids"] and state["sample"].get("grid_mass_scale", 1.0) > 1.0:
         out.update(grids.cap_grid_mass(state["grid_ids"]))
-    O.run(1, True)
-    out["timestep_s"] = O.dt
     return out
 
 
@@ -309,10 +314,8 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
     from yade import O
     from . import bonds, micromechanics as mm, plots, shearbox as sb
     os.makedirs(out_dir, exist_ok=True)
-    base = preset or subballast.preset(case.preset)
-    if case.friction is not None:
-        base = replace(base, params=base.params.replace(friction=case.friction))
-    p = shear_preset(case, preset)
+    base = preparation_preset(case, preset)
+    p = shear_preset(case, preset)   # (checks the levers before any step)
     state = _state(out_dir)
     if state:
         # a run saved before a field existed ran with that field's default

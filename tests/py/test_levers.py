@@ -161,3 +161,10 @@ def test_a_mass_scaled_grid_weighs_its_true_weight():
     assert -O.forces.f(len(O.bodies) - 1)[2] == pytest.approx(true * 9.81, rel=1e-3)
     grids.scale_grid_mass(ids, 1.0)   # scale 1: the true masses, no weight engine
     assert not [e for e in O.engines if getattr(e, "label", "") == grids.GRID_WEIGHT_LABEL]
+
+
+def test_a_stiffness_number_stiffer_than_table_3_is_refused_before_any_step(tmp_path):
+    case = dataclasses.replace(LEVERS, stiffness_number=1e9)
+    with pytest.raises(ValueError, match=r"stiffness number 1000000000.0 at 6700.0 Pa asks for .* expected at most 1 x"):
+        campaign.run_shear(case, str(tmp_path / "run"), preset=SMALL, geometry=SMALL_BOX, progress=False)
+    assert not os.path.exists(str(tmp_path / "run" / "prepared.yade.gz"))
