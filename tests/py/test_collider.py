@@ -9,6 +9,7 @@ are then identical to the last bit, and any contact the new collider missed, or 
 would show as a difference.
 """
 import math
+import os
 
 import numpy as np
 import pytest
@@ -233,3 +234,57 @@ def test_geometry_without_shear_increment_gives_the_same_contacts_to_the_last_bi
         snaps[yades] = out
     assert snaps[True] == snaps[False]
     assert sum(len(real) for real, _ in snaps[False]) / len(snaps[False]) > 30   # contacts there were
+
+
+def test_yades_own_clump_example_gives_the_same_result_with_this_collider():
+    # YADE's examples/clumps/triax-basic-with-clumps.py (512 clumps of up to 13 spheres, FrictMat,
+    # Cundall-Strack, the triaxial engine compacting to 50 kPa), unchanged but for its GUI calls,
+    # with the interaction loop over interactions sorted by ids and the time step held at 0.6 x
+    # the p-wave step (GlobalStiffnessTimeStepper sums stiffnesses in the container's order).
+    # The triaxial engine also sums its walls' stiffness in the container's order, which the
+    # two colliders fill differently: a wall's velocity parts at the last bit after 25 steps
+    # (seen here), and the forces after some 250. Over 200 steps: the same real interactions
+    # and every contact force to the last bit, the bodies' states within 1e-12 (a few ulps).
+    import __main__
+    import importlib.util
+    import random
+    import tempfile
+    src = os.environ.get("GEOGRID_YADE_SOURCE", "")
+    path = os.path.join(src, "examples", "clumps", "triax-basic-with-clumps.py")
+    if not os.path.exists(path):
+        pytest.skip(f"{path} not found: GEOGRID_YADE_SOURCE names the YADE source tree (set by CTest)")
+    spec = importlib.util.spec_from_file_location(
+        "throughput_case", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "benchmarks", "throughput_case.py"))
+    tc = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tc)
+    # the example runs in the main namespace, as under `yade -x`, with YADE's names
+    exec("from math import *\nfrom yade import *\nfrom yade.utils import *", __main__.__dict__)
+    result = {}
+    cwd = os.getcwd()
+    for cls in (InsertionSortCollider, VerletInsertionSortCollider):
+        O.reset()
+        os.chdir(tempfile.mkdtemp(prefix="clump_triax_"))   # the example writes its recorder's file here
+        try:
+            random.seed(1)
+            tc.run_yade_example(path)
+        finally:
+            os.chdir(cwd)
+        eng = list(O.engines)
+        k = [i for i, e in enumerate(eng) if isinstance(e, InsertionSortCollider)][0]
+        eng[k] = cls([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()])
+        O.engines = [e for e in eng if e.__class__.__name__ != "GlobalStiffnessTimeStepper"]
+        sorted_loop()
+        O.dt = 0.6 * utils.PWaveTimeStep()
+        snaps = []
+        for _ in range(4):
+            O.run(50, True)
+            snaps.append((snapshot(), len(O.interactions)))
+        result[cls.__name__] = snaps
+    for (a, na), (b, nb) in zip(result["InsertionSortCollider"], result["VerletInsertionSortCollider"]):
+        assert len(a[0]) > 300           # contacts: hundreds, as the walls close in
+        assert a[0] == b[0]              # every real interaction and contact force, to the last bit
+        for (pa, va), (pb, vb) in zip(a[1], b[1]):
+            for x, y in zip(pa + va, pb + vb):
+                assert x == pytest.approx(y, rel=1e-12, abs=1e-300)
+        assert nb < na                   # through fewer interactions
+    print("interactions: YADE's collider", na, "this package's", nb, "real", len(a[0]))
