@@ -15,8 +15,8 @@ the samples, the mean relative difference is below 3 % for the first two figures
 of freedom) and the per-sample values. The steps and wall seconds of each run give the
 speed-up.
 
-Run (plain Python, numpy and matplotlib; no YADE):
-    python3 benchmarks/lever_check.py --name NAME --pair CAND_DIR:REF_DIR [--pair ...] [--out PREFIX]
+Run (plain Python with numpy and matplotlib, as Debian's python3 that set-up equips; no YADE):
+    /usr/bin/python3 benchmarks/lever_check.py --name NAME --pair CAND_DIR:REF_DIR [--pair ...] [--out PREFIX]
   each pair: two `scripts/geogrid shear` output directories of one prepared sample;
   PREFIX.md, PREFIX.json and PREFIX.png are written (default benchmarks/results/levers/NAME).
 Runs not yet at eps_s = 10 % are compared over the shear both have reached and the verdict
@@ -62,11 +62,14 @@ def run_figures(d, upto=WINDOW[1]):
     nc = np.array([r["n_contacts"] for r in fab if 0 < r["shear_strain"] <= upto + 1e-6])
     with open(os.path.join(d, "state.json")) as fh:
         state = json.load(fh)
+    it = np.array([r["iteration"] for r in rows])
+    within = es <= upto + 1e-6   # the steps and seconds to the shear compared (seconds: in proportion to the steps)
+    steps = int(it[within][-1] - it[0])
+    seconds = float(state.get("seconds", math.nan)) * steps / max(1, int(it[-1] - it[0]))
     return dict(dir=d, reached=float(es[-1]), mean_stress_ratio_2_10=float(ratio[win].mean()) if win.any() else math.nan,
                 normal_strain_at_10=float(np.interp(min(upto, es[-1]), es, en)),
                 mean_grain_contacts=float(nc.mean()) if len(nc) else math.nan,
-                steps=int(rows[-1]["iteration"] - rows[0]["iteration"]), seconds=float(state.get("seconds", math.nan)),
-                seed=state.get("case", {}).get("seed"))
+                steps=steps, seconds=seconds, seed=state.get("case", {}).get("seed"))
 
 
 def mean_interval(values):
@@ -108,7 +111,7 @@ def check(pairs):
 
 
 def report(name, result, prefix, argv):
-    lines = [f"# Lever: {name}", "", f"`python3 benchmarks/lever_check.py {' '.join(argv)}`", "",
+    lines = [f"# Lever: {name}", "", f"`/usr/bin/python3 benchmarks/lever_check.py {' '.join(argv)}`", "",
              "Per sample: candidate and reference sheared from the same prepared sample; relative difference "
              "(candidate - reference) / |reference|. Over the samples: mean with Student's 95 % interval.", "",
              "| sample (candidate : reference) | reached eps_s | " + " | ".join(LABELS[k] for k in LIMITS)

@@ -53,6 +53,7 @@ def test_figures_differences_intervals_and_verdicts(tmp_path):
     assert s["mean_grain_contacts"]["mean"] == pytest.approx(-0.2) and s["mean_grain_contacts"]["verdict"] == "dropped"
     assert r["complete"] and not r["kept"]
     assert r["pairs"][0]["speedup_steps"] == pytest.approx(4.0)
+    assert r["pairs"][0]["speedup_seconds"] == pytest.approx(4.0)
     out = lc.report("test", r, str(tmp_path / "levers" / "test"), ["--name", "test"])
     assert "Lever dropped." in out and os.path.exists(str(tmp_path / "levers" / "test.png"))
 
@@ -62,6 +63,8 @@ def test_runs_short_of_10_percent_leave_the_verdict_open(tmp_path):
     cand = write_run(str(tmp_path / "cand"), 1.5, 0.5, 3000, upto_mm=15)
     r = lc.check([(cand, ref)])
     assert r["pairs"][0]["reached"] == pytest.approx(0.05) and not r["complete"]
+    # steps counted to the shear both reached: the reference's first 15 of its 30 mm
+    assert r["pairs"][0]["reference"]["steps"] == 500 and r["pairs"][0]["candidate"]["steps"] == 1000
     assert all(v["verdict"].startswith("open") for v in r["summary"].values())
 
 
