@@ -263,23 +263,13 @@ def test_yades_own_clump_example_gives_the_same_result_with_this_collider():
     cwd = os.getcwd()
     for cls in (InsertionSortCollider, VerletInsertionSortCollider):
         O.reset()
-        os.chdir(tempfile.mkdtemp(prefix="clump_triax_"))   # the example writes its recorder's file here
+        os.chdir(tempfile.mkdtemp(prefix="clump_triax_"))   # its recorder writes here while it runs
         try:
             random.seed(1)
             tc.run_yade_example(path)
+            result[cls.__name__] = run_clump_example(cls)
         finally:
             os.chdir(cwd)
-        eng = list(O.engines)
-        k = [i for i, e in enumerate(eng) if isinstance(e, InsertionSortCollider)][0]
-        eng[k] = cls([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()])
-        O.engines = [e for e in eng if e.__class__.__name__ != "GlobalStiffnessTimeStepper"]
-        sorted_loop()
-        O.dt = 0.6 * utils.PWaveTimeStep()
-        snaps = []
-        for _ in range(4):
-            O.run(50, True)
-            snaps.append((snapshot(), len(O.interactions)))
-        result[cls.__name__] = snaps
     for (a, na), (b, nb) in zip(result["InsertionSortCollider"], result["VerletInsertionSortCollider"]):
         assert len(a[0]) > 300           # contacts: hundreds, as the walls close in
         assert a[0] == b[0]              # every real interaction and contact force, to the last bit
@@ -288,3 +278,19 @@ def test_yades_own_clump_example_gives_the_same_result_with_this_collider():
                 assert x == pytest.approx(y, rel=1e-12, abs=1e-300)
         assert nb < na                   # through fewer interactions
     print("interactions: YADE's collider", na, "this package's", nb, "real", len(a[0]))
+
+
+def run_clump_example(cls):
+    """The loaded clump example with collider `cls` in place of its own, 200 steps:
+    (snapshot, container size) every 50."""
+    eng = list(O.engines)
+    k = [i for i, e in enumerate(eng) if isinstance(e, InsertionSortCollider)][0]
+    eng[k] = cls([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()])
+    O.engines = [e for e in eng if e.__class__.__name__ != "GlobalStiffnessTimeStepper"]
+    sorted_loop()
+    O.dt = 0.6 * utils.PWaveTimeStep()
+    snaps = []
+    for _ in range(4):
+        O.run(50, True)
+        snaps.append((snapshot(), len(O.interactions)))
+    return snaps
