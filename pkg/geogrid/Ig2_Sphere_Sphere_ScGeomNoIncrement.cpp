@@ -41,16 +41,4 @@ bool Ig2_Sphere_Sphere_ScGeomNoIncrement::go(
 	return true;
 }
 
-bool Ig2_Sphere_Sphere_ScGeomNoIncrement::goReverse(
-        const shared_ptr<Shape>&       cm1,
-        const shared_ptr<Shape>&       cm2,
-        const State&                   state1,
-        const State&                   state2,
-        const Vector3r&                shift2,
-        const bool&                    force,
-        const shared_ptr<Interaction>& c)
-{
-	return go(cm1, cm2, state2, state1, -shift2, force, c);
-}
-
 } // namespace yade

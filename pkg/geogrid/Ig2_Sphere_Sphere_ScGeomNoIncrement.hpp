@@ -16,14 +16,7 @@ public:
 	        const Vector3r&                shift2,
 	        const bool&                    force,
 	        const shared_ptr<Interaction>& c) override;
-	bool goReverse(
-	        const shared_ptr<Shape>&       cm1,
-	        const shared_ptr<Shape>&       cm2,
-	        const State&                   state1,
-	        const State&                   state2,
-	        const Vector3r&                shift2,
-	        const bool&                    force,
-	        const shared_ptr<Interaction>& c) override;
+	// goReverse is the base class's: it calls go (this one) with the bodies swapped
 	// clang-format off
 	YADE_CLASS_BASE_DOC(Ig2_Sphere_Sphere_ScGeomNoIncrement, Ig2_Sphere_Sphere_ScGeom,
 		"The :yref:`ScGeom` of two :yref:`Spheres<Sphere>` as :yref:`Ig2_Sphere_Sphere_ScGeom` makes it - normal, contact point, "
