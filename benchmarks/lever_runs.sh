@@ -3,11 +3,12 @@
 # preset, unreinforced, 6.7 kPa, on prepared samples of seeds 1-3 shared through a sample
 # store. The candidate stack and one reference per lever, each differing from it in that
 # lever only:
-#   cand         stiffness number 1e4, small-grain mass scaling, grain restitution 0.5, I = 1e-3
+#   cand         stiffness number 1e4, small-grain mass scaling, grain restitution 0.5, I = I0
 #   kappa4       the same at stiffness number 4e4            (the stiffness lever)
 #   nomass       the same without the mass scaling           (the mass-scaling lever)
 #   nodashpot    the same without contact dashpots           (the dashpot lever)
-#   slow         the same at I = 2.5e-4                      (the rate lever)
+#   slow         the same at I = I0 / 4                      (the rate lever)
+# I0 is the environment's INERTIAL_NUMBER (default 1e-3).
 # Every test checkpoints every 2 mm and resumes: the same command goes on where the last one
 # stopped (finished tests are skipped, and so are tests another invocation is running). Run
 # from a checkout that no work on the code changes meanwhile (a git worktree), two tests at a
@@ -15,6 +16,9 @@
 # Usage: benchmarks/lever_runs.sh RUNS_DIR [SEEDS] [KINDS]   (default seeds "1 2 3",
 #        kinds "cand nodashpot kappa4 nomass slow", run in that order, each over the seeds)
 set -euo pipefail
+I0=${INERTIAL_NUMBER:-1e-3}
+slow_I=$(awk -v i="$I0" 'BEGIN { if (i + 0 <= 0) exit 1; printf "%.6g", i / 4 }') \
+  || { echo "lever_runs.sh: INERTIAL_NUMBER '$I0' is not a positive number" >&2; exit 2; }
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 runs=${1:?usage: benchmarks/lever_runs.sh RUNS_DIR [SEEDS] [KINDS]}
 seeds=${2:-1 2 3}
@@ -24,11 +28,11 @@ common=(--grid none --preset quick --normal-stress 6700 --checkpoint-mm 2 --serv
         --samples "$runs/samples")
 args() {
   case "$1" in
-    cand)      echo "--stiffness-number 1e4 --mass-scaling on --restitution 0.5";;
-    kappa4)    echo "--stiffness-number 4e4 --mass-scaling on --restitution 0.5";;
-    nomass)    echo "--stiffness-number 1e4 --mass-scaling off --restitution 0.5";;
-    nodashpot) echo "--stiffness-number 1e4 --mass-scaling on --contact-damping 0";;
-    slow)      echo "--stiffness-number 1e4 --mass-scaling on --restitution 0.5 --inertial-number 2.5e-4";;
+    cand)      echo "--stiffness-number 1e4 --mass-scaling on --restitution 0.5 --inertial-number $I0";;
+    kappa4)    echo "--stiffness-number 4e4 --mass-scaling on --restitution 0.5 --inertial-number $I0";;
+    nomass)    echo "--stiffness-number 1e4 --mass-scaling off --restitution 0.5 --inertial-number $I0";;
+    nodashpot) echo "--stiffness-number 1e4 --mass-scaling on --contact-damping 0 --inertial-number $I0";;
+    slow)      echo "--stiffness-number 1e4 --mass-scaling on --restitution 0.5 --inertial-number $slow_I";;
     *) echo "lever_runs.sh: kind '$1' is unknown: expected cand, kappa4, nomass, nodashpot or slow" >&2; exit 2;;
   esac
 }
