@@ -85,7 +85,8 @@ class ShearCase:
 
 def preparation_preset(case: ShearCase, preset=None):
     """The preset a test's sample is prepared with: case.preset's (or `preset`) with the
-    case's friction; the levers never change the preparation."""
+    case's friction. The preset's own levers (stiffness number, small-grain mass scaling)
+    act in the preparation too; a case's lever settings never change it."""
     p = preset or subballast.preset(case.preset)
     return p if case.friction is None else replace(p, params=p.params.replace(friction=case.friction))
 
@@ -172,15 +173,19 @@ def _snapshot(box, out_dir, pct, grid_ref):
 def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True):
     """Load out_dir's prepared sample (with `state`, its DIR/state.json) and consolidate it to
     normal_stress_Pa [Pa] under the servo, as a test does before it shears: the preset's
-    damping, the preparation's grid mass scale and the bonded sheet's time step restored.
+    damping, the preparation's grid mass scale, its grains' mass scaling (the TrueWeight
+    engine of the saved scene) and the bonded sheet's time step restored.
     Returns (box, servo)."""
     from yade import O
-    from . import shearbox as sb
+    from . import bonds, shearbox as sb
     box = sb.load_scene(os.path.join(out_dir, "prepared.yade.gz"))
+    true_weight = subballast.small_grain_true_weight()   # a preparation's mass scaling
     servo = sb.normal_stress_servo(box, normal_stress_Pa)
     if preset.contact_damping_ratio or preset.contact_damping_ratio_shear:   # before the engines: the time step sees it
         subballast.set_contact_damping("grains", preset.contact_damping_ratio, preset.contact_damping_ratio_shear)
     O.engines = sb.engines(box, servo, damping=preset.damping)
+    if true_weight is not None:
+        bonds.insert_before_integrator(true_weight)
     if state["grid_ids"]:   # the preparation's grid mass scale and weight, and the bonded sheet's time step
         grids.scale_grid_mass(state["grid_ids"], state["sample"]["grid_mass_scale"])
         grids.refresh_timestep(state["grid_ids"])
@@ -206,7 +211,8 @@ def apply_levers(servo, state, normal_stress_Pa, preset, progress=True):
     """The quasi-static levers of `preset` on a loaded prepared sample, before it is
     consolidated: the contact stiffness brought from the preparation's to the one of the
     stiffness number at normal_stress_Pa (halving or doubling every preset.restore_steps under
-    the servo), the small grains' masses scaled, the grid's mass scale set anew for the
+    the servo), the small grains' masses scaled (kept when the preparation scaled them,
+    undone when it did and `preset` does not), the grid's mass scale set anew for the
     grains' time step at that stiffness. Returns what the run states (DIR/state.json's
     'levers', the summary's)."""
     from yade import O
@@ -222,10 +228,15 @@ def apply_levers(servo, state, normal_stress_Pa, preset, progress=True):
     d50 = state["d50_m"]
     out["grain_contact_kn_N_m"] = preset.params.kn_N_m / 2 * f1
     out["stiffness_number_at_normal_stress"] = out["grain_contact_kn_N_m"] / (normal_stress_Pa * d50)
-    if preset.small_grain_mass_scaling:
+    sample = state["sample"]
+    if preset.small_grain_mass_scaling and sample.get("small_grain_mass_scaling"):   # scaled in the preparation
+        out.update({k: sample[k] for k in ("mass_scaled_grains", "mass_scaled_share_of_mass", "max_mass_scale")})
+    elif preset.small_grain_mass_scaling:
         sizes = state.get("sizes_m") or subballast.sieve_sizes_from_scene(state["clump_ids"])
         out.update(subballast.scale_small_grain_masses(state["clump_ids"], sizes, d50,
                                                        gravity=bonds.labelled("newton").gravity))
+    elif sample.get("small_grain_mass_scaling"):
+        out["mass_scaling_undone_grains"] = subballast.unscale_small_grain_masses()
     if state["grid_ids"] and state["sample"].get("grid_mass_scale", 1.0) > 1.0:
         out.update(grids.cap_grid_mass(state["grid_ids"]))
     return out
@@ -274,7 +285,9 @@ def sample_key(case: ShearCase, preset=None):
     """Name of a prepared sample in a sample store: what the preparation depends on."""
     p = preset or subballast.preset(case.preset)
     mu = "" if case.friction is None else f"_mu{case.friction:g}"
-    return f"{p.name}_{case.grid}_s{case.seed}{mu}"
+    kappa = "" if p.stiffness_number is None else f"_k{p.stiffness_number:g}"
+    mass = "_ms" if p.small_grain_mass_scaling else ""
+    return f"{p.name}_{case.grid}_s{case.seed}{mu}{kappa}{mass}"
 
 
 def _prepared_from_store(samples_dir, key, out_dir):

@@ -23,8 +23,10 @@ Procedure (the paper's §3.4 steps 2 and 4; the method of compaction is this pac
    `settle_drift` x H in 1000 steps or for at most `compaction_max_steps` (the summary
    says which ended it); with a grid (see "Around a grid" below) its guards are then
    removed and the sample compacted again; then Table 3's stiffness (x
-   `stiffness_factor`, see "Shear stiffness") is brought back, doubling every
-   `restore_steps` steps under the compaction stress;
+   `stiffness_factor`, or that of the preset's `stiffness_number` at the compaction stress,
+   see "Shear stiffness") is brought back, doubling every `restore_steps` steps under the
+   compaction stress, the finer grains' masses scaled first when the preset's
+   `small_grain_mass_scaling` is on (scale_small_grain_masses, weight kept true);
 5. friction restored (Table 3: mu = 0.85) on every contact, still under the compaction
    stress, until the plate stops (same drift criterion);
 6. relaxation of the locked-in stresses: the sample is cycled under the compaction stress
@@ -74,9 +76,12 @@ steps proportional to 1 / dt, and the stable dt goes as 1 / sqrt(kn). With kn sc
 1e-3 the stiffness number kappa = kn / (sigma d) at the 20 kPa compaction stress is still
 about 800 for the quick preset's d50 of 30 mm (3,300 for the paper's 7.4 mm): overlaps stay
 near 1e-3 d, the rigid-grain regime in which the packing does not depend on kn, and dt is
-31.6 times longer. The grains' mass is never scaled (their weight and the unit weight are
-the true ones); Table 3's kn and ks (x stiffness_factor) are restored before friction is switched on, and
-the relaxation and everything after run with them.
+31.6 times longer. The grains' weight and the unit weight are always the true ones (a preset's
+mass scaling of the finer grains starts at the restore, with TrueWeight); Table 3's kn and ks
+(x stiffness_factor, or the stiffness number's) are restored before friction is switched on,
+and the relaxation and everything after run with them. A preset's levers thus shorten the
+relaxation's steps as they do the shear's; a test's own lever settings (campaign.ShearCase)
+act from its consolidation on and never change the prepared sample.
 
 Unit weight. The brief's gamma_d = 18.5 kN/m^3 with Table 3's solid density 2350 kg/m^3
 means a solid fraction of 18.5e3 / (2350 x 9.81) = 0.80, which no packing of these grains
@@ -147,10 +152,10 @@ class SamplePreset:
     shear_damping: float = 0.0          # NewtonIntegrator's local damping while shearing (see the module doc)
     restore_steps: int = 300            # steps per doubling while the stiffness is brought back
     params: materials.LinearBondParameters = materials.SUBBALLAST
-    stiffness_number: Optional[float] = None  # kappa = kn / (sigma_n d50) of a grain contact at every sigma_n (None: stiffness_factor); see "Shear levers"
+    stiffness_number: Optional[float] = None  # kappa = kn / (sigma_n d50) of a grain contact at every sigma_n, the compaction stress's from the restore on (None: stiffness_factor)
     contact_damping_ratio: float = 0.0  # critical-damping ratio of the grains' normal contact dashpots from the consolidation on
     contact_damping_ratio_shear: float = 0.0  # ... of their shear dashpots
-    small_grain_mass_scaling: bool = False  # grains finer than d50: mass and inertia x (d50 / d)^3 from the consolidation on, weight true
+    small_grain_mass_scaling: bool = False  # grains finer than d50: mass and inertia x (d50 / d)^3 from the preparation's restore on, weight true
 
     def __post_init__(self):
         if self.growth_plate not in ("lid", "servo"):
@@ -480,6 +485,36 @@ def scale_small_grain_masses(clump_ids, sizes_m, d50_m, gravity=(0, 0, -G)):
                 max_mass_scale=top)
 
 
+def small_grain_true_weight():
+    """The TrueWeight engine (labelled trueWeight) of the grains' mass scaling in O.engines,
+    or None."""
+    from yade import O
+    return next((e for e in O.engines if getattr(e, "label", "") == TRUE_WEIGHT_LABEL), None)
+
+
+def unscale_small_grain_masses():
+    """Undo scale_small_grain_masses: every scaled grain gets its true mass back (its inertia
+    in proportion) and the TrueWeight engine goes; contacts' dashpot masses are refreshed, and
+    the time step is cut by sqrt(m_true / m) of the most scaled grain (a critical step goes as
+    sqrt(m)) until the time stepper next computes it. Returns the number of grains restored
+    (0 when none was scaled)."""
+    from yade import O
+    from . import bonds
+    tw = small_grain_true_weight()
+    if tw is None:
+        return 0
+    lightest = 1.0
+    for c, m in zip(tw.ids, tw.trueMasses):
+        st = O.bodies[c].state
+        lightest = min(lightest, m / st.mass)
+        st.inertia = st.inertia * (m / st.mass)
+        st.mass = m
+    O.dt = O.dt * math.sqrt(lightest)
+    O.engines = [e for e in O.engines if e is not tw]
+    bonds.refresh_effective_masses()
+    return len(tw.ids)
+
+
 def set_contact_damping(material_label, normal_ratio, shear_ratio=0.0):
     """The critical-damping ratios of the contact dashpots of material `material_label` (the
     grains'), on the material and on every existing contact (each takes the smaller of its
@@ -700,9 +735,14 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
     gamma, n, h = unit_weight(box, cids)
     s.update(compaction_steps=O.iter - it0, compaction_seconds=time.time() - t1, compaction_settled=settled,
              compacted_unit_weight_kN_per_m3=gamma, compacted_porosity=n)
-    # Table 3's stiffness back, doubling every restore_steps under the compaction stress (a
-    # sudden x1000 would turn the soft overlaps into a blast)
+    # Table 3's stiffness (or the stiffness number's at the compaction stress) back, doubling
+    # every restore_steps under the compaction stress (a sudden x1000 would turn the soft
+    # overlaps into a blast); the finer grains' masses scaled first when the preset does
     t1, it0 = time.time(), O.iter
+    s["small_grain_mass_scaling"] = p.small_grain_mass_scaling
+    if p.small_grain_mass_scaling:
+        s.update(scale_small_grain_masses(cids, sample.sizes_m, p.curve.size_at(50) / 1000,
+                                          gravity=bonds.labelled("newton").gravity))
     s["stiffness_factor"] = rescale_stiffness(
         p.prep_stiffness_factor, contact_stiffness_factor(p, p.compaction_stress_Pa), p.restore_steps,
         (lambda f: print(f"  stiffness x{f:.4g}: step {O.iter}  plate {box.plate_bottom_z() * 1e3:.2f} mm  "

@@ -168,3 +168,43 @@ def test_a_stiffness_number_stiffer_than_table_3_is_refused_before_any_step(tmp_
     with pytest.raises(ValueError, match=r"stiffness number 1000000000.0 at 6700.0 Pa asks for .* expected at most 1 x"):
         campaign.run_shear(case, str(tmp_path / "run"), preset=SMALL, geometry=SMALL_BOX, progress=False)
     assert not os.path.exists(str(tmp_path / "run" / "prepared.yade.gz"))
+
+
+def test_a_presets_levers_act_in_its_preparation_and_a_case_can_undo_its_mass_scaling(tmp_path):
+    # a preset with a stiffness number and the mass scaling prepares with them: its sample
+    # (a store entry of its own) holds the stiffness number's contacts at the compaction
+    # stress and the finer grains' scaled masses with their TrueWeight engine; a test that
+    # keeps the preset's scaling carries it over, one that turns it off gets true masses back
+    p = dataclasses.replace(SMALL, stiffness_number=KAPPA, small_grain_mass_scaling=True)
+    store = str(tmp_path / "samples")
+    keep = dataclasses.replace(PLAIN, distance_m=0.001)
+    off = dataclasses.replace(keep, mass_scaling=False)
+    assert campaign.sample_key(keep, p) == campaign.sample_key(off, p) == f"small_none_s4_k{KAPPA:g}_ms"
+    assert campaign.sample_key(keep, SMALL) == "small_none_s4"
+    kept = campaign.run_shear(keep, str(tmp_path / "keep"), preset=p, geometry=SMALL_BOX, progress=False,
+                              samples_dir=store)
+    sample = kept["sample"]
+    assert sample["small_grain_mass_scaling"] and sample["mass_scaled_grains"] > 0
+    assert kept["levers"]["mass_scaled_grains"] == sample["mass_scaled_grains"]
+    d50 = p.curve.size_at(50) / 1000
+    assert sample["stiffness_factor"] * p.params.kn_N_m / 2 == pytest.approx(KAPPA * p.compaction_stress_Pa * d50,
+                                                                            rel=1e-12)
+    sb.load_scene(str(tmp_path / "keep" / "prepared.yade.gz"))
+    tw = sbl.small_grain_true_weight()
+    assert tw is not None and len(tw.ids) == sample["mass_scaled_grains"]
+    with open(str(tmp_path / "keep" / "state.json")) as fh:
+        state = json.load(fh)
+    sizes = dict(zip(state["clump_ids"], state["sizes_m"]))
+    for c, m in zip(tw.ids, tw.trueMasses):
+        assert O.bodies[c].state.mass == pytest.approx(m * (d50 / sizes[c]) ** 3, rel=1e-12)
+    true = dict(zip(tw.ids, tw.trueMasses))
+    # the kept test's scene (its last checkpoint): scaled masses, one TrueWeight
+    sb.load_scene(str(tmp_path / "keep" / "checkpoint.yade.gz"))
+    assert sum(1 for e in O.engines if isinstance(e, TrueWeight)) == 1
+    assert all(O.bodies[c].state.mass > true[c] for c in true)
+    undone = campaign.run_shear(off, str(tmp_path / "off"), preset=p, geometry=SMALL_BOX, progress=False,
+                                samples_dir=store)
+    assert undone["levers"]["mass_scaling_undone_grains"] == len(true) and not undone["levers"]["small_grain_mass_scaling"]
+    sb.load_scene(str(tmp_path / "off" / "checkpoint.yade.gz"))
+    assert not [e for e in O.engines if isinstance(e, TrueWeight)]
+    assert all(O.bodies[c].state.mass == pytest.approx(m, rel=1e-12) for c, m in true.items())
