@@ -205,6 +205,15 @@ PRESETS = {
         "quick", gradation.truncated_curve().scaled(4.0, d_max_mm=50.0), 6,
         "coarsened: the truncated curve with every size x4 (10-50 mm, cut at 50 mm), "
         "the first 6 spheres of each template", restore_steps=200, stiffness_factor=0.1),
+    # the quick preset's method with grains coarsened less, so that the grids' apertures keep
+    # the ratios to the grains that interlocking depends on: aperture / d50 = 2.8 / 4.5 / 2.6
+    # (BG1 / BG2 / TG3, against 5.4 / 8.8 / 5.0 at the paper's sizes and 1.7 / 2.7 / 1.5 in
+    # the quick preset) and every grain's sieve size below the smallest aperture (TG3's 37 mm)
+    "interface": SamplePreset(
+        "interface", gradation.truncated_curve().scaled(2.0, d_max_mm=36.0), 6,
+        "coarsened for the grid interface: the truncated curve with every size x2 (5-36 mm, cut at "
+        "36 mm, below the smallest aperture), the first 6 spheres of each template",
+        restore_steps=200, stiffness_factor=0.1),
 }
 
 
