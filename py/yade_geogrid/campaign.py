@@ -33,6 +33,10 @@ from . import grids, subballast
 
 GRID_CHOICES = ("none",) + tuple(sorted(grids.GRIDS))
 SNAPSHOT_STRAINS = (0.0, 0.05, 0.10)
+#: thickness of the layers whose mean contact force a summary states at each snapshot [m]: the
+#: one centred on the shear plane (where a grid lies), the sample's top one (under the plate)
+#: and its bottom one (on the base)
+LAYER_M = 0.020
 
 
 @dataclass(frozen=True)
@@ -160,6 +164,8 @@ def _prepare(case, out_dir, preset, geometry, progress):
 
 
 def _snapshot(box, out_dir, pct, grid_ref):
+    """The files of the snapshot at eps_s = pct %; returns the layers' mean contact forces
+    (layer_forces)."""
     from . import micromechanics as mm, paraview
     g = box.geometry
     paraview.write_snapshot(os.path.join(out_dir, f"paraview_{pct}"), grid_ref)
@@ -168,6 +174,47 @@ def _snapshot(box, out_dir, pct, grid_ref):
     mm.contact_force_profile(0.0, g.height_m, g.height_m / 20).to_csv(os.path.join(out_dir, f"force_profile_{pct}.csv"))
     if grid_ref is not None:
         mm.bond_strains(grid_ref).to_csv(os.path.join(out_dir, f"grid_strain_{pct}.csv"))
+    return layer_forces(box)
+
+
+def layer_forces(box, layer_m=LAYER_M):
+    """Mean contact-force magnitude [N] (micromechanics.contact_force_profile's, every
+    sphere-sphere contact) of the current scene in three layers `layer_m` thick: centred on
+    the shear plane ('shear_plane', the grid's layer in a reinforced test), under the plate
+    ('top') and on the base ('bottom'); None for a layer without contact."""
+    from . import micromechanics as mm
+    zc, top = box.geometry.shear_plane_z_m, box.plate_bottom_z()
+    out = {}
+    for name, (lo, hi) in (("shear_plane", (zc - layer_m / 2, zc + layer_m / 2)), ("top", (top - layer_m, top)),
+                           ("bottom", (0.0, layer_m))):
+        f = float(mm.contact_force_profile(lo, hi, hi - lo).mean_force_N[0])
+        out[name] = None if math.isnan(f) else f
+    return out
+
+
+def micromechanics_summary(out_dir, state):
+    """What a summary states of the micromechanics at the snapshots (eps_s = 0, 5, 10 %), keyed
+    by the strain in per cent ('0', '5', '10'; a snapshot the run has not reached is left out):
+    - force_principal_direction_deg: theta_r of the contact forces (polar.csv's snapshots),
+    - layer_mean_contact_force_N: layer_forces at the snapshot,
+    - grid_strain_pct (reinforced runs, at 5 and 10 %): the maximum and the length-weighted
+      mean axial strain of the grid's bonds, in %."""
+    from . import micromechanics as mm
+    pcts = [int(round(100 * e)) for e in SNAPSHOT_STRAINS]
+    done = [p for p in pcts if p in state.get("snapshots", [])]
+    polar = os.path.join(out_dir, "polar.csv")
+    snaps = mm.read_polar(polar) if os.path.exists(polar) else []
+    out = dict(force_principal_direction_deg={str(p): s["force_principal_direction_deg"] for p, s in zip(done, snaps)},
+               layer_mean_contact_force_N={k: v for k, v in state.get("layer_forces", {}).items()})
+    if state.get("grid_ids"):
+        strains = {}
+        for p in (5, 10):
+            path = os.path.join(out_dir, f"grid_strain_{p}.csv")
+            if p in done and os.path.exists(path):
+                b = mm.BondStrains.read_csv(path)
+                strains[str(p)] = dict(max=100 * b.maximum, mean=100 * b.average)
+        out["grid_strain_pct"] = strains
+    return out
 
 
 def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True):
@@ -389,7 +436,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
         for eps in SNAPSHOT_STRAINS:
             pct = int(round(100 * eps))
             if pct not in done and dh >= eps * box.geometry.length_m - 1e-9:
-                _snapshot(box, out_dir, pct, grid_ref)
+                state.setdefault("layer_forces", {})[str(pct)] = _snapshot(box, out_dir, pct, grid_ref)
                 done.append(pct)
                 _save_state(out_dir, state)
         if dh >= case.distance_m - 1e-12 or (stop_after_m is not None and dh >= stop_after_m - 1e-12):
@@ -419,7 +466,8 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
                    max_inertial_number=state["inertial_number"], shear_velocity_m_s=v, shear_damping=p.shear_damping,
                    n_clumps=state["n_clumps"], n_grid_spheres=state["n_grid_spheres"],
                    n_spheres=state["n_spheres_grains"] + state["n_grid_spheres"], shear_band_m=state["shear_band_m"],
-                   levers=state.get("levers", {}), seconds=state["seconds"] + time.time() - t0, sample=state["sample"])
+                   levers=state.get("levers", {}), **micromechanics_summary(out_dir, state),
+                   seconds=state["seconds"] + time.time() - t0, sample=state["sample"])
     with open(os.path.join(out_dir, "summary.json"), "w") as fh:
         json.dump(summary, fh, indent=1)
     label = f"{case.grid}, {case.normal_stress_Pa / 1e3:g} kPa, seed {case.seed}"

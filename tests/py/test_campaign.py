@@ -10,7 +10,7 @@ from yade_geogrid import campaign, shearbox as sb
 
 from test_subballast import SMALL, SMALL_BOX
 
-CASE = campaign.ShearCase(grid="TG3", normal_stress_Pa=6.7e3, preset="quick", seed=2, distance_m=0.002,
+CASE = campaign.ShearCase(grid="TG3", normal_stress_Pa=6.7e3, preset="quick", seed=2, distance_m=0.003,
                           velocity_m_s=0.2, checkpoint_mm=1.0, servo_integral_steps=100)
 
 
@@ -32,7 +32,7 @@ def test_interrupted_run_stops_at_a_checkpoint_and_resumes(tiny_run):
     rows = sb.read_record(os.path.join(out, "results.csv"))
     mm = [r["shear_displacement_mm"] for r in rows]
     assert mm == sorted(mm) and len(set(round(m) for m in mm)) == len(mm)        # no row twice
-    assert mm[0] == pytest.approx(0.0, abs=1e-9) and mm[-1] == pytest.approx(2.0, abs=0.05)
+    assert mm[0] == pytest.approx(0.0, abs=1e-9) and mm[-1] == pytest.approx(3.0, abs=0.05)
 
 
 def test_summary_keys_ranges_and_files(tiny_run):
@@ -67,6 +67,40 @@ def test_summary_keys_ranges_and_files(tiny_run):
     sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
     assert SMALL.shear_damping != SMALL.damping
     assert bonds.labelled("newton").damping == summary["shear_damping"] == SMALL.shear_damping
+
+
+def test_summary_micromechanics_at_the_snapshots(tiny_run):
+    # 3 mm of the 60 mm box: the snapshots at eps_s = 0 and 5 %, not the one at 10 %
+    root, out, first, interrupted, summary = tiny_run
+    from yade_geogrid import micromechanics as mm
+    assert sorted(summary["force_principal_direction_deg"]) == ["0", "5"]
+    snaps = mm.read_polar(os.path.join(out, "polar.csv"))
+    assert summary["force_principal_direction_deg"]["5"] == snaps[1]["force_principal_direction_deg"]
+    assert all(-90 <= t <= 180 for t in summary["force_principal_direction_deg"].values())
+    layers = summary["layer_mean_contact_force_N"]
+    assert sorted(layers) == ["0", "5"] and all(sorted(v) == ["bottom", "shear_plane", "top"] for v in layers.values())
+    # the run's last checkpoint is the scene of its 5 % snapshot: each layer's figure is the
+    # mean |Fn + Fs| of the sphere-sphere contacts carrying a normal force (not within one
+    # clump, not between two grid spheres) whose contact point lies in the layer, counted
+    # here from the interactions themselves
+    from yade import O
+    box = sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
+    zc, top = box.geometry.shear_plane_z_m, box.plate_bottom_z()
+    spheres = {b.id for b in O.bodies if b.shape.__class__.__name__ == "Sphere"}
+    grid = {b.id for b in O.bodies if b.groupMask & mm.GRID_MASK}
+
+    def counted(i):
+        return (i.isReal and i.id1 in spheres and i.id2 in spheres and i.phys.normalForce.norm() > 0
+                and not (i.id1 in grid and i.id2 in grid)
+                and not (O.bodies[i.id1].isClumpMember and O.bodies[i.id1].clumpId == O.bodies[i.id2].clumpId))
+    for name, (lo, hi) in (("shear_plane", (zc - 0.01, zc + 0.01)), ("top", (top - 0.02, top)), ("bottom", (0, 0.02))):
+        f = [(i.phys.normalForce + i.phys.shearForce).norm() for i in O.interactions
+             if counted(i) and lo <= i.geom.contactPoint[2] <= hi]
+        assert f and layers["5"][name] == pytest.approx(sum(f) / len(f), rel=1e-9), name
+    strains = summary["grid_strain_pct"]
+    assert sorted(strains) == ["5"]
+    b = mm.BondStrains.read_csv(os.path.join(out, "grid_strain_5.csv"))
+    assert strains["5"]["max"] == pytest.approx(100 * b.strain.max()) and strains["5"]["max"] >= strains["5"]["mean"]
 
 
 def test_paraview_files_of_the_first_snapshot(tiny_run):
