@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The quasi-static protocol's shear tests (benchmarks/lever_check.py compares them): quick
+# The quasi-static protocol's shear tests (benchmarks/quasi_static_check.py compares them): quick
 # preset, unreinforced, 6.7 kPa, on prepared samples of seeds 1-3 shared through a sample
 # store. The candidate stack and one reference per lever, each differing from it in that
 # lever only:
