@@ -23,7 +23,6 @@ Runs not yet at eps_s = 10 % are compared over the shear both have reached and t
 is left open.
 """
 import argparse
-import csv
 import json
 import math
 import os
@@ -31,44 +30,36 @@ import sys
 
 import numpy as np
 
+# the package's record statistics (numpy only), from this checkout
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "py"))
+from yade_geogrid import records  # noqa: E402
+
 LIMITS = {"mean_stress_ratio_2_10": 0.03, "normal_strain_at_10": 0.03, "mean_grain_contacts": 0.10}
 LABELS = {"mean_stress_ratio_2_10": "mean tau/sigma_n over eps_s 2-10 %", "normal_strain_at_10": "eps_n at eps_s = 10 %",
           "mean_grain_contacts": "mean grain contacts during shear"}
-WINDOW = (0.02, 0.10)
 # Student's t, two-sided 95 %, for 1-30 degrees of freedom; 1.96 beyond
 T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
         2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042)
 
 
-def read_csv(path):
-    """Rows of a CSV (comment lines skipped) as dicts of floats."""
-    with open(path) as fh:
-        lines = [ln for ln in fh if not ln.startswith("#")]
-    return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(lines)]
-
-
-def run_figures(d, upto=WINDOW[1]):
-    """The protocol's figures of one run directory, over eps_s <= upto."""
+def run_figures(d, upto=records.EPS_N_AT):
+    """The protocol's figures of one run directory, over eps_s <= upto (records.shear_figures,
+    records.mean_grain_contacts)."""
     for f in ("results.csv", "fabric.csv", "state.json"):
         if not os.path.exists(os.path.join(d, f)):
             raise FileNotFoundError(f"{os.path.join(d, f)} not found: expected a shear run's output directory")
-    rows = read_csv(os.path.join(d, "results.csv"))
-    es = np.array([r["shear_strain"] for r in rows])
-    ratio = np.array([r["stress_ratio"] for r in rows])
-    en = np.array([r["normal_strain"] for r in rows])
-    lo, hi = WINDOW[0], min(WINDOW[1], upto)
-    win = (es >= lo - 1e-6) & (es <= hi + 1e-6)
-    fab = read_csv(os.path.join(d, "fabric.csv"))
-    nc = np.array([r["n_contacts"] for r in fab if 0 < r["shear_strain"] <= upto + 1e-6])
+    rows = records.read_csv(os.path.join(d, "results.csv"))
+    figs = records.shear_figures(rows, upto)
     with open(os.path.join(d, "state.json")) as fh:
         state = json.load(fh)
+    es = np.array([r["shear_strain"] for r in rows])
     it = np.array([r["iteration"] for r in rows])
-    within = es <= upto + 1e-6   # the steps and seconds to the shear compared (seconds: in proportion to the steps)
+    within = es <= upto + records.STRAIN_TOLERANCE   # the steps and seconds to the shear compared (seconds: in proportion to the steps)
     steps = int(it[within][-1] - it[0])
     seconds = float(state.get("seconds", math.nan)) * steps / max(1, int(it[-1] - it[0]))
-    return dict(dir=d, reached=float(es[-1]), mean_stress_ratio_2_10=float(ratio[win].mean()) if win.any() else math.nan,
-                normal_strain_at_10=float(np.interp(min(upto, es[-1]), es, en)),
-                mean_grain_contacts=float(nc.mean()) if len(nc) else math.nan,
+    return dict(dir=d, reached=figs["final_shear_strain"], mean_stress_ratio_2_10=figs["mean_stress_ratio_2_10"],
+                normal_strain_at_10=figs["normal_strain_at_10pct"],
+                mean_grain_contacts=records.mean_grain_contacts(records.read_csv(os.path.join(d, "fabric.csv")), upto),
                 steps=steps, seconds=seconds, seed=state.get("case", {}).get("seed"))
 
 
@@ -95,13 +86,13 @@ def check(pairs):
     over the pairs the mean difference, its interval and the verdict per figure."""
     per = []
     for cand, ref in pairs:
-        reach = min(run_figures(cand)["reached"], run_figures(ref)["reached"], WINDOW[1])
+        reach = min(run_figures(cand)["reached"], run_figures(ref)["reached"], records.WINDOW[1])
         c, r = run_figures(cand, reach), run_figures(ref, reach)
         diff = {k: (c[k] - r[k]) / abs(r[k]) if r[k] else math.nan for k in LIMITS}
         per.append(dict(candidate=c, reference=r, reached=reach, diff=diff,
                         speedup_steps=r["steps"] / c["steps"] if c["steps"] else math.nan,
                         speedup_seconds=r["seconds"] / c["seconds"] if c["seconds"] else math.nan))
-    complete = all(p["reached"] >= WINDOW[1] - 1e-6 for p in per)
+    complete = all(p["reached"] >= records.WINDOW[1] - records.STRAIN_TOLERANCE for p in per)
     summary = {}
     for k, lim in LIMITS.items():
         m, h = mean_interval([p["diff"][k] for p in per])
@@ -142,7 +133,7 @@ def plot(name, result, path):
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
     for k, p in enumerate(result["pairs"]):
         for run, style in ((p["candidate"], "-"), (p["reference"], "--")):
-            rows = read_csv(os.path.join(run["dir"], "results.csv"))
+            rows = records.read_csv(os.path.join(run["dir"], "results.csv"))
             es = [100 * r["shear_strain"] for r in rows]
             a.plot(es, [r["stress_ratio"] for r in rows], style, color=f"C{k}", lw=1,
                    label=f"{os.path.basename(run['dir'])}")

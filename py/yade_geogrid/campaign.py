@@ -29,7 +29,7 @@ from typing import Optional
 
 import numpy as np
 
-from . import grids, subballast
+from . import grids, records, subballast
 
 GRID_CHOICES = ("none",) + tuple(sorted(grids.GRIDS))
 SNAPSHOT_STRAINS = (0.0, 0.05, 0.10)
@@ -457,12 +457,9 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
         _save_state(out_dir, state)
     if rec.displacement_m() < case.distance_m - 1e-12:
         return None
-    rows = sb.read_record(csv_path)
-    k = int(np.argmax([r["stress_ratio"] for r in rows]))
-    es = [r["shear_strain"] for r in rows]
-    en = [r["normal_strain"] for r in rows]
-    summary = dict(case=asdict(case), peak_stress_ratio=rows[k]["stress_ratio"], shear_strain_at_peak=rows[k]["shear_strain"],
-                   normal_strain_at_10pct=float(np.interp(0.10, es, en)) if es[-1] >= 0.10 else en[-1],
+    figs = records.shear_figures(records.read_csv(csv_path))
+    summary = dict(case=asdict(case), **{k: figs[k] for k in ("peak_stress_ratio", "shear_strain_at_peak",
+                                                              "mean_stress_ratio_2_10", "normal_strain_at_10pct")},
                    max_inertial_number=state["inertial_number"], shear_velocity_m_s=v, shear_damping=p.shear_damping,
                    n_clumps=state["n_clumps"], n_grid_spheres=state["n_grid_spheres"],
                    n_spheres=state["n_spheres_grains"] + state["n_grid_spheres"], shear_band_m=state["shear_band_m"],
@@ -537,23 +534,10 @@ def case_from_table_params(p):
                      preset=p.preset, distance_m=float(p.distance))
 
 
-def _results_from_csv(path):
-    """(eps_s, tau/sigma_n, eps_n) arrays of a results.csv."""
-    from . import shearbox as sb
-    rows = sb.read_record(path)
-    return (np.array([r["shear_strain"] for r in rows]), np.array([r["stress_ratio"] for r in rows]),
-            np.array([r["normal_strain"] for r in rows]))
-
-
 def case_figures(path):
-    """Peak tau/sigma_n, eps_s at the peak and eps_n at eps_s = 10 % (at the end when the
-    record is shorter: then flagged) of one results.csv."""
-    es, ratio, en = _results_from_csv(path)
-    k = int(np.argmax(ratio))
-    reached = es[-1] >= 0.10 - 1e-9
-    return dict(peak_stress_ratio=float(ratio[k]), shear_strain_at_peak=float(es[k]),
-                normal_strain_at_10pct=float(np.interp(0.10, es, en)) if reached else float(en[-1]),
-                reached_10pct=bool(reached), final_shear_strain=float(es[-1]))
+    """records.shear_figures of one results.csv (eps_n at eps_s = 10 %, or at the end when the
+    record is shorter: then reached_10pct is false)."""
+    return records.shear_figures(records.read_csv(path))
 
 
 def report(out_dir, md_name="REPORT.md"):
@@ -577,7 +561,8 @@ def report(out_dir, md_name="REPORT.md"):
     for group, rs in runs.items():
         figs = [case_figures(os.path.join(d, "results.csv")) for _, d in sorted(rs)]
         row = dict(seeds=[s for s, _ in sorted(rs)])
-        for k in ("peak_stress_ratio", "shear_strain_at_peak", "normal_strain_at_10pct", "final_shear_strain"):
+        for k in ("peak_stress_ratio", "shear_strain_at_peak", "mean_stress_ratio_2_10", "normal_strain_at_10pct",
+                  "final_shear_strain"):
             v = np.array([f[k] for f in figs])
             row[k] = float(v.mean())
             row[k + "_sd"] = float(v.std(ddof=1)) if len(v) > 1 else float("nan")
@@ -615,11 +600,12 @@ def report(out_dir, md_name="REPORT.md"):
              "Figures from the runs' CSVs (`scripts/geogrid report DIR`); mean +- sample standard deviation over the "
              "seeds. eps_n is compression positive; when a run stopped before eps_s = 10 % its last value is used "
              "(column 'to 10 %').", "",
-             "| case | seeds | peak tau/sigma_n | eps_s at peak [%] | eps_n at 10 % [%] | to 10 % |",
-             "|---|---|---|---|---|---|"]
+             "| case | seeds | peak tau/sigma_n | eps_s at peak [%] | mean tau/sigma_n, eps_s 2-10 % | eps_n at 10 % [%] | to 10 % |",
+             "|---|---|---|---|---|---|---|"]
     for g, r in table.items():
         lines.append(f"| {g} | {len(r['seeds'])} | {r['peak_stress_ratio']:.3f} +- {r['peak_stress_ratio_sd']:.3f} | "
                      f"{100 * r['shear_strain_at_peak']:.2f} +- {100 * r['shear_strain_at_peak_sd']:.2f} | "
+                     f"{r['mean_stress_ratio_2_10']:.3f} +- {r['mean_stress_ratio_2_10_sd']:.3f} | "
                      f"{100 * r['normal_strain_at_10pct']:.2f} +- {100 * r['normal_strain_at_10pct_sd']:.2f} | "
                      f"{'yes' if r['all_reached_10pct'] else 'no'} |")
     lines += ["", "## Figures", ""] + [f"![{os.path.basename(f)}]({os.path.basename(f)})" for f in figures]

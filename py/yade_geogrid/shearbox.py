@@ -375,10 +375,9 @@ def load_scene(path):
 
 
 def read_record(path):
-    """Rows of a shear-test CSV as a list of dicts of floats."""
-    with open(path) as fh:
-        lines = [ln for ln in fh if not ln.startswith("#")]
-    return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(lines)]
+    """Rows of a shear-test CSV as a list of dicts of floats (records.read_csv)."""
+    from . import records
+    return records.read_csv(path)
 
 
 def sphere_sample(box: ShearBox, radius_m: float, rel_fuzz: float = 0.2, params=materials.SUBBALLAST,
