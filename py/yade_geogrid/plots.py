@@ -5,7 +5,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .shearbox import read_record  # noqa: E402
+from .records import read_csv as read_record  # noqa: E402
 
 
 def _save(fig, out_png, title="", dpi=120, ax=None):

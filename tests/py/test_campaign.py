@@ -133,8 +133,18 @@ def test_report_from_the_csvs(tiny_run):
     assert not r["all_reached_10pct"]
     text = open(os.path.join(root, "REPORT.md")).read()
     assert "| TG3_6.7kPa | 1 |" in text
-    for png in ("shear_reinforced_6.7kPa.png", "polar_TG3_6.7kPa.png"):
+    for png in ("shear_reinforced_6.7kPa.png", "polar_TG3_6.7kPa.png", "force_profile_6.7kPa_5pct.png",
+                "grid_strain_TG3_6.7kPa_5pct.png"):
         assert os.path.getsize(os.path.join(root, png)) > 0
+    assert not os.path.exists(os.path.join(root, "grid_strain_TG3_6.7kPa_10pct.png"))   # 3 mm: short of 10 %
+    # the micromechanics table: the one run's summary figures (no spread), none at 10 %
+    micro = r["micromechanics"]
+    s = tiny_run[4]
+    assert micro["theta_r 5 %"][0] == s["force_principal_direction_deg"]["5"] and math.isnan(micro["theta_r 5 %"][1])
+    assert micro["F shear_plane 5 %"][0] == s["layer_mean_contact_force_N"]["5"]["shear_plane"]
+    assert micro["grid max 5 %"][0] == s["grid_strain_pct"]["5"]["max"]
+    assert micro["theta_r 10 %"] is None and micro["grid mean 10 %"] is None
+    assert "## Micromechanics" in text and r["mean_stress_ratio_2_10"] == pytest.approx(s["mean_stress_ratio_2_10"])
 
 
 def test_another_case_in_the_same_directory_is_refused(tiny_run):
