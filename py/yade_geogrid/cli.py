@@ -151,16 +151,17 @@ def cmd_campaign(a):
                   file=sys.stderr)
             return 1
     if not a.table_only:
-        campaign.report(out)
+        from . import report
+        report.report(out)
         print(f"campaign: report {os.path.join(out, 'REPORT.md')}")
     return 0
 
 
 def cmd_report(a):
-    from . import campaign
+    from . import report
     if not os.path.isdir(a.dir):
         raise FileNotFoundError(f"{a.dir} is not a directory: expected a campaign's --out")
-    table = campaign.report(a.dir)
+    table = report.report(a.dir)
     print(json.dumps(table, indent=1))
     print(f"report: {os.path.join(a.dir, 'REPORT.md')}")
     return 0

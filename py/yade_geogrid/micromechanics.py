@@ -15,6 +15,9 @@ import numpy as np
 from yade import O
 from yade.wrapper import FabricTensorRecorder, PolarHistogramRecorder
 
+# the records a snapshot writes, and their readers (numpy only)
+from .records import BondStrains, ForceProfile, read_fabric, read_polar  # noqa: F401
+
 #: groupMask bit of geogrid bodies (grains keep YADE's default mask 1; grid bodies get 1 | 4).
 GRID_MASK = 4
 CONTACT_CLASSES = ("grainGrain", "grainGrid", "all")
@@ -70,28 +73,6 @@ def selected_contacts(contacts="all", region=None, grid_grid=False):
         "normalForce": np.array(d["normalForce"], dtype=float),
         "force": np.array(d["force"], dtype=float),
     }
-
-
-@dataclass
-class ForceProfile:
-    """Mean contact-force magnitude |F_n + F_s| in horizontal slices."""
-    z_bottom_m: np.ndarray      # lower edge of each slice [m]
-    z_top_m: np.ndarray         # upper edge [m]
-    mean_force_N: np.ndarray    # NaN for a slice without contact
-    n_contacts: np.ndarray      # contacts whose contact point lies in the slice [-]
-
-    @property
-    def z_centre_m(self):
-        return 0.5 * (self.z_bottom_m + self.z_top_m)
-
-    def to_csv(self, path):
-        np.savetxt(path, np.column_stack([self.z_bottom_m, self.z_top_m, self.mean_force_N, self.n_contacts]),
-                   delimiter=",", header="z_bottom_m,z_top_m,mean_force_N,n_contacts", comments="", fmt="%.10g")
-
-    @classmethod
-    def read_csv(cls, path):
-        d = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        return cls(d[:, 0], d[:, 1], d[:, 2], d[:, 3].astype(int))
 
 
 def contact_force_profile(z_min_m, z_max_m, slice_m, contacts="all", region=None):
@@ -167,38 +148,6 @@ def measurement_stress(centre, radius_m, porosity=None):
     return (1 - porosity) / volumes * total if volumes > 0 else total * 0
 
 
-def read_fabric(path):
-    """Rows of a FabricTensorRecorder CSV as a dict of arrays keyed by column name."""
-    d = np.genfromtxt(path, delimiter=",", names=True, ndmin=1)
-    return {k: np.atleast_1d(d[k]) for k in d.dtype.names}
-
-
-def read_polar(path):
-    """Snapshots of a PolarHistogramRecorder CSV, in file order: a list of dicts with
-    'iteration', 'shear_strain', 'n_contacts', 'theta_min_deg', 'bin_width_deg', 'counts',
-    'mean_normal_force_N', 'anisotropy', 'principal_direction_deg', 'force_anisotropy',
-    'force_principal_direction_deg'."""
-    d = np.genfromtxt(path, delimiter=",", names=True, ndmin=1)
-    snaps = []
-    start = 0
-    its = d["iteration"]
-    for k in range(1, len(d) + 1):
-        if k == len(d) or its[k] != its[start] or d["theta_min_deg"][k] == 0:
-            rows = d[start:k]
-            first = rows[0]
-            snaps.append({
-                "iteration": int(first["iteration"]), "shear_strain": float(first["shear_strain"]),
-                "n_contacts": int(first["n_contacts"]), "theta_min_deg": rows["theta_min_deg"].copy(),
-                "bin_width_deg": float(first["theta_max_deg"] - first["theta_min_deg"]),
-                "counts": rows["count"].copy(), "mean_normal_force_N": rows["mean_normal_force_N"].copy(),
-                "anisotropy": float(first["anisotropy"]), "principal_direction_deg": float(first["principal_direction_deg"]),
-                "force_anisotropy": float(first["force_anisotropy"]),
-                "force_principal_direction_deg": float(first["force_principal_direction_deg"]),
-            })
-            start = k
-    return snaps
-
-
 # ---------------------------------------------------------------- geogrid strain field
 
 @dataclass
@@ -231,37 +180,6 @@ def grid_reference(ids=None):
     pos = np.array([tuple(O.bodies[i].state.pos) for i in ids], dtype=float)
     rad = np.array([O.bodies[i].shape.radius for i in ids], dtype=float)
     return GridReference(np.array(ids, dtype=int), pos, rad)
-
-
-@dataclass
-class BondStrains:
-    """Axial strain of every bond (or broken bond still in contact) of the grid, on the grid's
-    plane: midpoints and directions in the reference state."""
-    id1: np.ndarray
-    id2: np.ndarray
-    midpoint_m: np.ndarray   # (M, 3) reference midpoints
-    direction: np.ndarray    # (M, 3) unit reference directions
-    length_m: np.ndarray     # reference centre distances
-    strain: np.ndarray       # (|d| - |d0|) / |d0|, extension positive [-]
-
-    @property
-    def maximum(self):
-        return float(np.max(self.strain)) if len(self.strain) else math.nan
-
-    def to_csv(self, path):
-        np.savetxt(path, np.column_stack([self.id1, self.id2, self.midpoint_m, self.direction, self.length_m, self.strain]),
-                   delimiter=",", comments="", fmt="%.10g",
-                   header="id1,id2,x_m,y_m,z_m,dir_x,dir_y,dir_z,length_m,axial_strain")
-
-    @classmethod
-    def read_csv(cls, path):
-        d = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        return cls(d[:, 0].astype(int), d[:, 1].astype(int), d[:, 2:5], d[:, 5:8], d[:, 8], d[:, 9])
-
-    @property
-    def average(self):
-        """Length-weighted mean: each bond stands for the rib length it spans."""
-        return float(np.average(self.strain, weights=self.length_m)) if len(self.strain) else math.nan
 
 
 def _current_positions(ref):

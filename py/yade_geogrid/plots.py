@@ -65,7 +65,7 @@ def shear_bands(groups, out_png, title=""):
 def fabric_evolution(records, out_png, title=""):
     """Principal fabric values F11 >= F22 >= F33 against shear strain (the paper's Fig. 11).
     `records`: list of (FabricTensorRecorder csv, label)."""
-    from .micromechanics import read_fabric
+    from .records import read_fabric
     fig, ax = plt.subplots(figsize=(6, 4))
     styles = {"F11": "-", "F22": "--", "F33": ":"}
     for k, (path, label) in enumerate(records):
@@ -82,7 +82,7 @@ def fabric_evolution(records, out_png, title=""):
 
 def polar_rose(snapshots, out_png, title=""):
     """Polar histograms of contact normals with their Fourier fit (the paper's Fig. 12).
-    `snapshots`: list of (snapshot from micromechanics.read_polar, label). theta = 0 is
+    `snapshots`: list of (snapshot from records.read_polar, label). theta = 0 is
     vertical (up), increasing clockwise towards +x (the shear direction, to the right)."""
     n = len(snapshots)
     fig, axes = plt.subplots(1, n, figsize=(4 * n, 4), subplot_kw={"projection": "polar"}, squeeze=False)
@@ -104,7 +104,7 @@ def polar_rose(snapshots, out_png, title=""):
 
 def force_profile(profiles, out_png, title=""):
     """Mean contact force against height (the paper's Fig. 9). `profiles`: list of
-    (micromechanics.ForceProfile, label)."""
+    (records.ForceProfile, label)."""
     fig, ax = plt.subplots(figsize=(4.5, 5))
     for prof, label in profiles:
         ax.plot(prof.mean_force_N, prof.z_centre_m * 1000, marker="o", ms=3, label=label)

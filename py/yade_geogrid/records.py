@@ -5,15 +5,22 @@ summary, the campaign's report and the quasi-static protocol all take their figu
 - shear_figures: of a results.csv's rows, the peak tau/sigma_n and eps_s at it, the mean
   tau/sigma_n over eps_s = 2-10 % (the 1-mm rows in that window) and eps_n at eps_s = 10 %
   (interpolated between the rows; a record that stops short gives its last value, flagged);
-- mean_grain_contacts: of a fabric.csv's rows, the mean contact count during shear.
+- mean_grain_contacts: of a fabric.csv's rows, the mean contact count during shear;
+- the snapshots' records: read_fabric, read_polar (the C++ recorders' CSVs), ForceProfile
+  (force_profile_<pct>.csv) and BondStrains (grid_strain_<pct>.csv), which
+  micromechanics writes from a scene.
 
 A strain counts as reached when the record comes within STRAIN_TOLERANCE of it (a 30 mm
 record of a 300 mm box ends at eps_s = 0.1 to round-off, either side).
 """
 import csv
+import math
+from dataclasses import dataclass
 
 import numpy as np
 
+#: eps_s of a shear test's snapshots (paraview, polar histogram, force profile, grid strain) [-]
+SNAPSHOT_STRAINS = (0.0, 0.05, 0.10)
 #: eps_s window of the mean tau/sigma_n [-]
 WINDOW = (0.02, 0.10)
 #: eps_s at which eps_n is read [-]
@@ -53,3 +60,88 @@ def mean_grain_contacts(fabric_rows, upto=EPS_N_AT):
     there is none."""
     nc = [r["n_contacts"] for r in fabric_rows if 0 < r["shear_strain"] <= upto + STRAIN_TOLERANCE]
     return float(np.mean(nc)) if nc else float("nan")
+
+
+@dataclass
+class ForceProfile:
+    """Mean contact-force magnitude |F_n + F_s| in horizontal slices."""
+    z_bottom_m: np.ndarray      # lower edge of each slice [m]
+    z_top_m: np.ndarray         # upper edge [m]
+    mean_force_N: np.ndarray    # NaN for a slice without contact
+    n_contacts: np.ndarray      # contacts whose contact point lies in the slice [-]
+
+    @property
+    def z_centre_m(self):
+        return 0.5 * (self.z_bottom_m + self.z_top_m)
+
+    def to_csv(self, path):
+        np.savetxt(path, np.column_stack([self.z_bottom_m, self.z_top_m, self.mean_force_N, self.n_contacts]),
+                   delimiter=",", header="z_bottom_m,z_top_m,mean_force_N,n_contacts", comments="", fmt="%.10g")
+
+    @classmethod
+    def read_csv(cls, path):
+        d = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        return cls(d[:, 0], d[:, 1], d[:, 2], d[:, 3].astype(int))
+
+
+def read_fabric(path):
+    """Rows of a FabricTensorRecorder CSV as a dict of arrays keyed by column name."""
+    d = np.genfromtxt(path, delimiter=",", names=True, ndmin=1)
+    return {k: np.atleast_1d(d[k]) for k in d.dtype.names}
+
+
+def read_polar(path):
+    """Snapshots of a PolarHistogramRecorder CSV, in file order: a list of dicts with
+    'iteration', 'shear_strain', 'n_contacts', 'theta_min_deg', 'bin_width_deg', 'counts',
+    'mean_normal_force_N', 'anisotropy', 'principal_direction_deg', 'force_anisotropy',
+    'force_principal_direction_deg'."""
+    d = np.genfromtxt(path, delimiter=",", names=True, ndmin=1)
+    snaps = []
+    start = 0
+    its = d["iteration"]
+    for k in range(1, len(d) + 1):
+        if k == len(d) or its[k] != its[start] or d["theta_min_deg"][k] == 0:
+            rows = d[start:k]
+            first = rows[0]
+            snaps.append({
+                "iteration": int(first["iteration"]), "shear_strain": float(first["shear_strain"]),
+                "n_contacts": int(first["n_contacts"]), "theta_min_deg": rows["theta_min_deg"].copy(),
+                "bin_width_deg": float(first["theta_max_deg"] - first["theta_min_deg"]),
+                "counts": rows["count"].copy(), "mean_normal_force_N": rows["mean_normal_force_N"].copy(),
+                "anisotropy": float(first["anisotropy"]), "principal_direction_deg": float(first["principal_direction_deg"]),
+                "force_anisotropy": float(first["force_anisotropy"]),
+                "force_principal_direction_deg": float(first["force_principal_direction_deg"]),
+            })
+            start = k
+    return snaps
+
+
+@dataclass
+class BondStrains:
+    """Axial strain of every bond (or broken bond still in contact) of the grid, on the grid's
+    plane: midpoints and directions in the reference state."""
+    id1: np.ndarray
+    id2: np.ndarray
+    midpoint_m: np.ndarray   # (M, 3) reference midpoints
+    direction: np.ndarray    # (M, 3) unit reference directions
+    length_m: np.ndarray     # reference centre distances
+    strain: np.ndarray       # (|d| - |d0|) / |d0|, extension positive [-]
+
+    @property
+    def maximum(self):
+        return float(np.max(self.strain)) if len(self.strain) else math.nan
+
+    def to_csv(self, path):
+        np.savetxt(path, np.column_stack([self.id1, self.id2, self.midpoint_m, self.direction, self.length_m, self.strain]),
+                   delimiter=",", comments="", fmt="%.10g",
+                   header="id1,id2,x_m,y_m,z_m,dir_x,dir_y,dir_z,length_m,axial_strain")
+
+    @classmethod
+    def read_csv(cls, path):
+        d = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        return cls(d[:, 0].astype(int), d[:, 1].astype(int), d[:, 2:5], d[:, 5:8], d[:, 8], d[:, 9])
+
+    @property
+    def average(self):
+        """Length-weighted mean: each bond stands for the rib length it spans."""
+        return float(np.average(self.strain, weights=self.length_m)) if len(self.strain) else math.nan

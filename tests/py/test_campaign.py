@@ -6,7 +6,7 @@ import os
 
 import pytest
 
-from yade_geogrid import campaign, shearbox as sb
+from yade_geogrid import campaign, report, shearbox as sb
 
 from test_subballast import SMALL, SMALL_BOX
 
@@ -124,10 +124,10 @@ def test_paraview_files_of_the_first_snapshot(tiny_run):
 
 def test_report_from_the_csvs(tiny_run):
     root, out = tiny_run[:2]
-    table = campaign.report(root)
+    table = report.report(root)
     assert list(table) == ["TG3_6.7kPa"]
     r = table["TG3_6.7kPa"]
-    figs = campaign.case_figures(os.path.join(out, "results.csv"))
+    figs = report.case_figures(os.path.join(out, "results.csv"))
     assert r["seeds"] == [2] and r["peak_stress_ratio"] == figs["peak_stress_ratio"]
     assert r["peak_stress_ratio"] == pytest.approx(tiny_run[4]["peak_stress_ratio"], rel=1e-6)
     assert not r["all_reached_10pct"]

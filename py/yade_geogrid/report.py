@@ -1,0 +1,170 @@
+"""The campaign's report from its run folders alone, with numpy and matplotlib (no YADE):
+
+    python3 -m yade_geogrid.report RUNS_DIR      (with the checkout's py/ on PYTHONPATH)
+    scripts/geogrid report RUNS_DIR              (the same, inside YADE)
+
+RUNS_DIR holds one folder per run, <group>_s<seed> (the campaign's names), each with the
+small files a shear test writes (results.csv, fabric.csv, polar.csv, force_profile_<pct>.csv,
+grid_strain_<pct>.csv, summary.json); RUNS_DIR/REPORT.md, report.json and the figures are
+written there.
+"""
+import json
+import os
+import sys
+
+import numpy as np
+
+from . import plots, records
+
+
+def case_figures(path):
+    """records.shear_figures of one results.csv (eps_n at eps_s = 10 %, or at the end when the
+    record is shorter: then reached_10pct is false)."""
+    return records.shear_figures(records.read_csv(path))
+
+
+def micromechanics_table(runs):
+    """Per group, the micromechanics of its runs' summary.json (micromechanics_summary) as
+    {column: (mean, sample standard deviation; nan for one run) or None}: theta_r at eps_s =
+    0, 5, 10 %, the layers' mean contact forces at 5 %, a grid's strains at 5 and 10 %. Groups
+    without a finished run are left out."""
+    keys = [(f"theta_r {p} %", "force_principal_direction_deg", (str(p),)) for p in (0, 5, 10)]
+    keys += [(f"F {layer} 5 %", "layer_mean_contact_force_N", ("5", layer)) for layer in ("shear_plane", "top", "bottom")]
+    keys += [(f"grid {k} {p} %", "grid_strain_pct", (str(p), k)) for p in (5, 10) for k in ("max", "mean")]
+    out = {}
+    for group, rs in runs.items():
+        sums = []
+        for _, d in sorted(rs):
+            path = os.path.join(d, "summary.json")
+            if os.path.exists(path):
+                with open(path) as fh:
+                    sums.append(json.load(fh))
+        if not sums:
+            continue
+        row = {}
+        for col, key, sub in keys:
+            vals = []
+            for sm in sums:
+                v = sm.get(key)
+                for k in sub:
+                    v = v.get(k) if isinstance(v, dict) else None
+                if v is not None:
+                    vals.append(float(v))
+            row[col] = (float(np.mean(vals)), float(np.std(vals, ddof=1)) if len(vals) > 1 else float("nan")) if vals else None
+        out[group] = row
+    return out
+
+
+def report(out_dir, md_name="REPORT.md"):
+    """From the runs' CSVs in out_dir/<group>_s<seed>/ alone: per group the replicate mean and
+    spread (sample standard deviation; the range when two seeds) of the figures of
+    case_figures, the curves tau/sigma_n and eps_n against eps_s with mean and min-max band
+    over seeds (figures like the paper's Figs. 6-10), fabric evolution (Fig. 11) and the polar
+    histograms at eps_s = 0, 5, 10 % of seed 1 (Fig. 12), the contact force against height at
+    eps_s = 5 % (Fig. 9) and a grid's strain in plan at 5 and 10 % (Fig. 10) of the first seed,
+    the micromechanics of the summaries (micromechanics_table), and a Markdown report. Returns
+    the per-group table (dict)."""
+    runs = {}
+    for name in sorted(os.listdir(out_dir)):
+        d = os.path.join(out_dir, name)
+        if os.path.isfile(os.path.join(d, "results.csv")) and "_s" in name:
+            group, seed = name.rsplit("_s", 1)
+            if seed.isdigit():
+                runs.setdefault(group, []).append((int(seed), d))
+    if not runs:
+        raise FileNotFoundError(f"no runs in {out_dir}: expected directories <group>_s<seed> holding results.csv")
+    table = {}
+    for group, rs in runs.items():
+        figs = [case_figures(os.path.join(d, "results.csv")) for _, d in sorted(rs)]
+        row = dict(seeds=[s for s, _ in sorted(rs)])
+        for k in ("peak_stress_ratio", "shear_strain_at_peak", "mean_stress_ratio_2_10", "normal_strain_at_10pct",
+                  "final_shear_strain"):
+            v = np.array([f[k] for f in figs])
+            row[k] = float(v.mean())
+            row[k + "_sd"] = float(v.std(ddof=1)) if len(v) > 1 else float("nan")
+        row["all_reached_10pct"] = all(f["reached_10pct"] for f in figs)
+        table[group] = row
+    figures = []
+    sets = [("unreinforced", [g for g in table if g.startswith("none_") and "mu" not in g]),
+            ("friction", [g for g in table if "_mu" in g]),
+            ("reinforced_6.7kPa", [g for g in table if g.endswith("_6.7kPa")])]
+    for title, groups in sets:
+        if not groups:
+            continue
+        png = os.path.join(out_dir, f"shear_{title}.png")
+        plots.shear_bands([(g, [os.path.join(d, "results.csv") for _, d in sorted(runs[g])]) for g in groups], png,
+                          title=title.replace("_", " "))
+        figures.append(png)
+    fab = [(os.path.join(d, "fabric.csv"), g) for g in table for s, d in runs[g] if s == min(table[g]["seeds"])
+           and os.path.exists(os.path.join(d, "fabric.csv")) and g.endswith("_6.7kPa")]
+    if fab:
+        png = os.path.join(out_dir, "fabric_6.7kPa.png")
+        plots.fabric_evolution(fab, png, title="fabric, 6.7 kPa (first seed)")
+        figures.append(png)
+    for g in table:
+        d = dict(runs[g])[min(table[g]["seeds"])]
+        pol = os.path.join(d, "polar.csv")
+        if os.path.exists(pol):
+            snaps = records.read_polar(pol)
+            if snaps:
+                png = os.path.join(out_dir, f"polar_{g}.png")
+                plots.polar_rose([(s, f"eps_s = {100 * e:g} %") for s, e in zip(snaps, records.SNAPSHOT_STRAINS)], png,
+                                 title=f"{g}: contact normals")
+                figures.append(png)
+    first = {g: dict(runs[g])[min(table[g]["seeds"])] for g in table}
+    prof = [(records.ForceProfile.read_csv(os.path.join(d, "force_profile_5.csv")), g) for g, d in first.items()
+            if g.endswith("_6.7kPa") and os.path.exists(os.path.join(d, "force_profile_5.csv"))]
+    if prof:
+        png = os.path.join(out_dir, "force_profile_6.7kPa_5pct.png")
+        plots.force_profile(prof, png, title="contact force against height, eps_s = 5 % (first seed)")
+        figures.append(png)
+    for g, d in first.items():
+        for pct in (5, 10):
+            path = os.path.join(d, f"grid_strain_{pct}.csv")
+            if os.path.exists(path):
+                png = os.path.join(out_dir, f"grid_strain_{g}_{pct}pct.png")
+                plots.grid_strain_map(records.BondStrains.read_csv(path), png, title=f"{g}: grid strain, eps_s = {pct} % (first seed)")
+                figures.append(png)
+    micro = micromechanics_table(runs)
+    lines = [f"# Direct shear campaign: {out_dir}", "",
+             "Figures from the runs' CSVs (`scripts/geogrid report DIR`); mean +- sample standard deviation over the "
+             "seeds. eps_n is compression positive; when a run stopped before eps_s = 10 % its last value is used "
+             "(column 'to 10 %').", "",
+             "| case | seeds | peak tau/sigma_n | eps_s at peak [%] | mean tau/sigma_n, eps_s 2-10 % | eps_n at 10 % [%] | to 10 % |",
+             "|---|---|---|---|---|---|---|"]
+    for g, r in table.items():
+        lines.append(f"| {g} | {len(r['seeds'])} | {r['peak_stress_ratio']:.3f} +- {r['peak_stress_ratio_sd']:.3f} | "
+                     f"{100 * r['shear_strain_at_peak']:.2f} +- {100 * r['shear_strain_at_peak_sd']:.2f} | "
+                     f"{r['mean_stress_ratio_2_10']:.3f} +- {r['mean_stress_ratio_2_10_sd']:.3f} | "
+                     f"{100 * r['normal_strain_at_10pct']:.2f} +- {100 * r['normal_strain_at_10pct_sd']:.2f} | "
+                     f"{'yes' if r['all_reached_10pct'] else 'no'} |")
+    if micro:
+        cols = list(next(iter(micro.values())))
+        lines += ["", "## Micromechanics", "",
+                  "From the runs' `summary.json` (mean +- sample standard deviation over the seeds that have it): theta_r "
+                  "of the contact forces [deg], the mean contact force [N] in the 20 mm layer at the shear plane (the "
+                  "grid's) and in the sample's top and bottom 20 mm, and the grid's maximum and mean axial bond strain [%], "
+                  "at eps_s = 0, 5, 10 %.", "",
+                  "| case | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]
+        for g, row in micro.items():
+            lines.append(f"| {g} | " + " | ".join("-" if v is None else f"{v[0]:.3g} +- {v[1]:.2g}" for v in row.values()) + " |")
+        for g, row in micro.items():
+            table[g]["micromechanics"] = row
+    lines += ["", "## Figures", ""] + [f"![{os.path.basename(f)}]({os.path.basename(f)})" for f in figures]
+    with open(os.path.join(out_dir, md_name), "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    with open(os.path.join(out_dir, "report.json"), "w") as fh:
+        json.dump(table, fh, indent=1)
+    return table
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 1:
+        sys.exit("usage: python3 -m yade_geogrid.report RUNS_DIR")
+    table = report(argv[0])
+    print(f"{len(table)} case(s): {os.path.join(argv[0], 'REPORT.md')}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,80 @@
+"""The campaign's report from a committed fixture of small run folders (tests/data/report_runs:
+three unreinforced quick tests and the suite's tiny TG3 test), run as a user would with plain
+Python: no YADE on the path."""
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+FIXTURE = os.path.join(HERE, "..", "data", "report_runs")
+PY = os.path.join(HERE, "..", "..", "py")
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    runs = str(tmp_path_factory.mktemp("report") / "runs")
+    shutil.copytree(FIXTURE, runs)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["PYTHONPATH"] = os.path.abspath(PY)          # the package alone: no YADE
+    done = subprocess.run([sys.executable, "-c", "import sys, yade_geogrid.report as r; r.main(sys.argv[1:]); "
+                           "print(sorted(m for m in sys.modules if m.split('.')[0] == 'yade'))", runs],
+                          env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    with open(os.path.join(runs, "report.json")) as fh:
+        table = json.load(fh)
+    return runs, table, done.stdout
+
+
+def rows(path):
+    with open(path) as fh:
+        return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(ln for ln in fh if not ln.startswith("#"))]
+
+
+def test_it_runs_without_yade_and_writes_its_files(built):
+    runs, table, out = built
+    assert out.strip().endswith("[]")                    # no module of YADE was imported
+    assert sorted(table) == ["TG3_6.7kPa", "none_6.7kPa"]
+    for png in ("shear_unreinforced.png", "shear_reinforced_6.7kPa.png", "fabric_6.7kPa.png", "polar_none_6.7kPa.png",
+                "polar_TG3_6.7kPa.png", "force_profile_6.7kPa_5pct.png", "grid_strain_TG3_6.7kPa_5pct.png"):
+        assert os.path.getsize(os.path.join(runs, png)) > 0, png
+
+
+def test_replicate_statistics_are_those_of_the_records(built):
+    # counted here from the CSV columns: the peak row, and the rows of eps_s = 2-10 %
+    runs, table, out = built
+    peaks, windows, dilation = [], [], []
+    for s in (1, 2, 3):
+        r = rows(os.path.join(runs, f"none_6.7kPa_s{s}", "results.csv"))
+        peaks.append(max(x["stress_ratio"] for x in r))
+        windows.append(np.mean([x["stress_ratio"] for x in r if 0.02 - 1e-6 <= x["shear_strain"] <= 0.10 + 1e-6]))
+        # eps_n at eps_s = 10 %: these records end just past it (30 mm), so between their last two rows
+        es, en = [x["shear_strain"] for x in r], [x["normal_strain"] for x in r]
+        assert es[-2] < 0.10 <= es[-1]
+        dilation.append(en[-2] + (en[-1] - en[-2]) * (0.10 - es[-2]) / (es[-1] - es[-2]))
+    g = table["none_6.7kPa"]
+    assert g["seeds"] == [1, 2, 3] and g["all_reached_10pct"]
+    assert g["peak_stress_ratio"] == pytest.approx(np.mean(peaks), rel=1e-12)
+    assert g["peak_stress_ratio_sd"] == pytest.approx(np.std(peaks, ddof=1), rel=1e-9)
+    assert g["mean_stress_ratio_2_10"] == pytest.approx(np.mean(windows), rel=1e-12)
+    assert g["normal_strain_at_10pct"] == pytest.approx(np.mean(dilation), rel=1e-12)
+    assert not table["TG3_6.7kPa"]["all_reached_10pct"]  # the tiny test stops at 5 %
+
+
+def test_micromechanics_table_from_the_summaries(built):
+    runs, table, out = built
+    with open(os.path.join(runs, "TG3_6.7kPa_s2", "summary.json")) as fh:
+        s = json.load(fh)
+    m = table["TG3_6.7kPa"]["micromechanics"]
+    assert m["theta_r 5 %"][0] == s["force_principal_direction_deg"]["5"]
+    assert m["F top 5 %"][0] == s["layer_mean_contact_force_N"]["5"]["top"]
+    assert m["grid mean 5 %"][0] == s["grid_strain_pct"]["5"]["mean"] and m["grid max 10 %"] is None
+    # summaries written before the micromechanics keys: every cell empty, shown as '-'
+    assert all(v is None for v in table["none_6.7kPa"]["micromechanics"].values())
+    text = open(os.path.join(runs, "REPORT.md")).read()
+    assert "## Micromechanics" in text and "| none_6.7kPa | - | - |" in text
