@@ -17,7 +17,8 @@ Law2_ScGeom6D_ParallelBondPhys_ParallelBond. This package holds the Python side:
   ``machine``: the processor a benchmark ran on, for its report;
 - ``grids``: the BG1, BG2 and TG3 geogrid sheets as bonded spheres and their installation
   in the box; ``tensile``: their DEM tensile test and bond-stiffness calibration;
-- ``records``: a shear record's figures (peak, windowed mean, dilation at 10 %), numpy only;
+- ``masks``: the bodies' groupMask bits; ``records``: a shear record's figures (peak,
+  windowed mean, dilation at 10 %) and the snapshots' readers, numpy only;
   ``plots``: figures (PNG) from the CSV records; ``cli``: the command line (scripts/geogrid).
 
 The plugin also provides NormalStressServo (the constant-normal-stress plate servo),

@@ -41,8 +41,7 @@ from typing import Tuple
 import numpy as np
 
 
-#: groupMask of grid bodies: the grains' bit 1 plus micromechanics.GRID_MASK (4)
-GRID_GROUP_MASK = 1 | 4
+from .masks import GRID_GROUP_MASK, GRID_MASK, MOVING_WALL_MASK  # noqa: F401  (the bodies' groupMasks)
 MIN_DIAMETER_MM = 1.5
 MAX_DIAMETER_MM = 3.0
 
@@ -512,9 +511,6 @@ class Installation:
 
 
 SECURE_MODES = ("walls", "none")
-#: groupMask of the moving half's walls once a grid is installed: they touch the grains (which
-#: carry this bit, subballast.GRAIN_MASK) but not the grid (GRID_GROUP_MASK lacks it)
-MOVING_WALL_MASK = 2
 SECURED_DOFS = "xy"      # what secure="walls" blocks of the spheres at the walls
 
 
@@ -544,7 +540,6 @@ def install_in_box(box, name, params=None, secure="walls", secure_margin_m=0.004
     would pass through the moving half's walls.
     Returns an Installation (call remove_guards() before shearing)."""
     from yade import O, utils
-    from . import micromechanics
     spec = grid(name)
     if secure not in SECURE_MODES:
         raise ValueError(f"secure = {secure!r} is invalid: expected one of {', '.join(SECURE_MODES)}")
@@ -570,7 +565,7 @@ def install_in_box(box, name, params=None, secure="walls", secure_margin_m=0.004
         O.bodies[i].groupMask = MOVING_WALL_MASK
     walls = set(box.lower) | set(box.upper) | {box.plate} | set(guards)
     for b in O.bodies:
-        if b is not None and b.id not in walls and not b.groupMask & micromechanics.GRID_MASK:
+        if b is not None and b.id not in walls and not b.groupMask & GRID_MASK:
             b.groupMask |= MOVING_WALL_MASK
     secured = []
     if secure == "walls":

@@ -15,11 +15,10 @@ import numpy as np
 from yade import O
 from yade.wrapper import FabricTensorRecorder, PolarHistogramRecorder
 
+from .masks import GRID_MASK  # the grid's groupMask bit
 # the records a snapshot writes, and their readers (numpy only)
 from .records import BondStrains, ForceProfile, read_fabric, read_polar  # noqa: F401
 
-#: groupMask bit of geogrid bodies (grains keep YADE's default mask 1; grid bodies get 1 | 4).
-GRID_MASK = 4
 CONTACT_CLASSES = ("grainGrain", "grainGrid", "all")
 
 

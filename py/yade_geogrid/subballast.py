@@ -103,12 +103,10 @@ from typing import Optional
 import numpy as np
 
 from . import clumps, gradation, materials
+from .masks import GRAIN_MASK  # noqa: F401  (the grains' groupMask)
 
 G = 9.81
 TARGET_UNIT_WEIGHT_KN_M3 = 18.5
-#: groupMask of grains: YADE's default bit 1 (walls, plate, grid) and grids.MOVING_WALL_MASK (2),
-#: the bit of the moving half's walls once a grid is installed (those walls must not touch the grid)
-GRAIN_MASK = 1 | 2
 
 
 def contact_stiffness_factor(p: "SamplePreset", stress_Pa):
