@@ -292,7 +292,8 @@ def main(case, args):
         sys.path.insert(0, here)
         from omp_probe import Probe
         probe = Probe()
-    newton = [e for e in O.engines if e.__class__.__name__ == "NewtonIntegrator"][0]
+    from yade_geogrid import bonds
+    newton = bonds.engines_of("NewtonIntegrator")[0]
     deltas0 = {d[0]: d[1] for d in newton.timingDeltas.data}
     perf = PerfProfile() if args.get("perf") else None
     if perf:

@@ -73,6 +73,14 @@ def count_bonds():
     return sum(1 for i in O.interactions if i.isReal and getattr(i.phys, "pbState", 0) == 3)
 
 
+def engines_of(kind):
+    """The engines of O.engines that are instances of `kind` (a YADE class, or its name), in
+    their order: the one way the package finds an engine by its class (labelled: by label)."""
+    import yade.wrapper
+    cls = getattr(yade.wrapper, kind) if isinstance(kind, str) else kind
+    return [e for e in O.engines if isinstance(e, cls)]
+
+
 def labelled(label):
     for e in O.engines:
         if getattr(e, "label", "") == label:

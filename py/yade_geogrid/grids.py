@@ -424,7 +424,8 @@ def cap_grid_mass(ids):
     true (scale_grid_mass), and the time step capped at the sheet's (refresh_timestep).
     Returns the figures for the run's summary."""
     from yade import O
-    ts = [e for e in O.engines if e.__class__.__name__ == "GlobalStiffnessTimeStepper"]
+    from . import bonds
+    ts = bonds.engines_of("GlobalStiffnessTimeStepper")
     if not ts:
         raise RuntimeError("cap_grid_mass: no GlobalStiffnessTimeStepper in O.engines to take the grains' time step from")
     ts = ts[0]
@@ -452,7 +453,8 @@ def refresh_timestep(ids):
     their current masses): as the maxDt of its GlobalStiffnessTimeStepper when there is one
     (replacing an earlier cap), else directly on O.dt."""
     from yade import O
-    ts = [e for e in O.engines if e.__class__.__name__ == "GlobalStiffnessTimeStepper"]
+    from . import bonds
+    ts = bonds.engines_of("GlobalStiffnessTimeStepper")
     cap = bonded_timestep(ids, ts[0].timestepSafetyCoefficient if ts else 0.8)
     if ts:
         ts[0].maxDt = cap
@@ -472,7 +474,7 @@ def scale_grid_mass(ids, scale):
     it; it replaces a GravityEngine of that label, which visited every body of the scene for
     the grid's mask bit). Call refresh_timestep afterwards."""
     from yade import O
-    from yade.wrapper import TrueWeight
+    from yade.wrapper import NewtonIntegrator, TrueWeight
     if not scale >= 1:
         raise ValueError(f"grid mass scale = {scale} is invalid: expected a factor >= 1")
     true = []
@@ -485,7 +487,7 @@ def scale_grid_mass(ids, scale):
         b.state.inertia = (0.4 * scale * m * r * r,) * 3
     eng = [e for e in O.engines if getattr(e, "label", "") != GRID_WEIGHT_LABEL]
     if scale > 1:
-        newton = [k for k, e in enumerate(eng) if e.__class__.__name__ == "NewtonIntegrator"]
+        newton = [k for k, e in enumerate(eng) if isinstance(e, NewtonIntegrator)]
         if not newton:
             raise RuntimeError("scale_grid_mass: no NewtonIntegrator in O.engines to take the gravity from")
         eng.insert(newton[0], TrueWeight(ids=list(ids), trueMasses=true, gravity=eng[newton[0]].gravity,

@@ -453,11 +453,10 @@ TRUE_WEIGHT_LABEL = "trueWeight"
 def true_masses():
     """{body id: true mass [kg]} of the mass-scaled bodies (the TrueWeight engines' tables:
     the grains', and the grid's)."""
-    from yade import O
+    from . import bonds
     out = {}
-    for e in O.engines:
-        if e.__class__.__name__ == "TrueWeight":
-            out.update(zip(e.ids, e.trueMasses))
+    for e in bonds.engines_of("TrueWeight"):
+        out.update(zip(e.ids, e.trueMasses))
     return out
 
 
@@ -589,9 +588,9 @@ def release_grid(inst, mass_scale=None):
     true (grids.scale_grid_mass); the time step is capped at the sheet's critical one.
     Returns the figures for the summary."""
     from yade import O
-    from . import grids
+    from . import bonds, grids
     O.run(1, True)      # the time stepper's dt for the grains alone (the grid is not dynamic yet)
-    ts = [e for e in O.engines if e.__class__.__name__ == "GlobalStiffnessTimeStepper"]
+    ts = bonds.engines_of("GlobalStiffnessTimeStepper")
     if ts:
         ts[0].timeStepUpdateInterval, every = 1, ts[0].timeStepUpdateInterval
         O.run(1, True)
