@@ -199,19 +199,18 @@ def micromechanics_summary(out_dir, state):
     - layer_mean_contact_force_N: layer_forces at the snapshot,
     - grid_strain_pct (reinforced runs, at 5 and 10 %): the maximum and the length-weighted
       mean axial strain of the grid's bonds, in %."""
-    from . import micromechanics as mm
     pcts = [int(round(100 * e)) for e in SNAPSHOT_STRAINS]
     done = [p for p in pcts if p in state.get("snapshots", [])]
     polar = os.path.join(out_dir, "polar.csv")
-    snaps = mm.read_polar(polar) if os.path.exists(polar) else []
+    snaps = records.read_polar(polar) if os.path.exists(polar) else []
     out = dict(force_principal_direction_deg={str(p): s["force_principal_direction_deg"] for p, s in zip(done, snaps)},
-               layer_mean_contact_force_N={k: v for k, v in state.get("layer_forces", {}).items()})
+               layer_mean_contact_force_N=dict(state.get("layer_forces", {})))
     if state.get("grid_ids"):
         strains = {}
         for p in (5, 10):
             path = os.path.join(out_dir, f"grid_strain_{p}.csv")
             if p in done and os.path.exists(path):
-                b = mm.BondStrains.read_csv(path)
+                b = records.BondStrains.read_csv(path)
                 strains[str(p)] = dict(max=100 * b.maximum, mean=100 * b.average)
         out["grid_strain_pct"] = strains
     return out
