@@ -27,8 +27,6 @@ import time
 from dataclasses import dataclass, asdict, replace
 from typing import Optional
 
-import numpy as np
-
 from . import grids, records, subballast
 
 GRID_CHOICES = ("none",) + tuple(sorted(grids.GRIDS))
@@ -371,7 +369,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
     it, so that tests differing only in the shear's settings shear the same grains.
     Returns the summary dict (None when stopped early)."""
     from yade import O
-    from . import bonds, micromechanics as mm, plots, shearbox as sb
+    from . import micromechanics as mm, plots, shearbox as sb
     os.makedirs(out_dir, exist_ok=True)
     base = preparation_preset(case, preset)
     p = shear_preset(case, preset)   # (checks the levers before any step)
