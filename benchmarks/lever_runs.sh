@@ -3,12 +3,13 @@
 # preset, unreinforced, 6.7 kPa, on prepared samples of seeds 1-3 shared through a sample
 # store. The candidate stack and one reference per lever, each differing from it in that
 # lever only:
-#   cand         stiffness number 1e4, small-grain mass scaling, grain restitution 0.5, I = I0
+#   cand         stiffness number 1e4, small-grain mass scaling M, contact dashpots D, I = I0
 #   kappa4       the same at stiffness number 4e4            (the stiffness lever)
 #   nomass       the same without the mass scaling           (the mass-scaling lever)
 #   nodashpot    the same without contact dashpots           (the dashpot lever)
 #   slow         the same at I = I0 / 4                      (the rate lever)
-# I0 is the environment's INERTIAL_NUMBER (default 1e-3).
+# from the environment: I0 = INERTIAL_NUMBER (default 1e-3), M = MASS_SCALING (on or off,
+# default on), D = DASHPOTS, the shear command's dashpot flags (default "--restitution 0.5").
 # Every test checkpoints every 2 mm and resumes: the same command goes on where the last one
 # stopped (finished tests are skipped, and so are tests another invocation is running). Run
 # from a checkout that no work on the code changes meanwhile (a git worktree), two tests at a
@@ -17,6 +18,9 @@
 #        kinds "cand nodashpot kappa4 nomass slow", run in that order, each over the seeds)
 set -euo pipefail
 I0=${INERTIAL_NUMBER:-1e-3}
+mass=${MASS_SCALING:-on}
+dashpots=${DASHPOTS:---restitution 0.5}
+case "$mass" in on|off) ;; *) echo "lever_runs.sh: MASS_SCALING '$mass' is invalid: expected on or off" >&2; exit 2;; esac
 slow_I=$(awk -v i="$I0" 'BEGIN { if (i + 0 <= 0) exit 1; printf "%.6g", i / 4 }') \
   || { echo "lever_runs.sh: INERTIAL_NUMBER '$I0' is not a positive number" >&2; exit 2; }
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -28,11 +32,11 @@ common=(--grid none --preset quick --normal-stress 6700 --checkpoint-mm 2 --serv
         --samples "$runs/samples")
 args() {
   case "$1" in
-    cand)      echo "--stiffness-number 1e4 --mass-scaling on --restitution 0.5 --inertial-number $I0";;
-    kappa4)    echo "--stiffness-number 4e4 --mass-scaling on --restitution 0.5 --inertial-number $I0";;
-    nomass)    echo "--stiffness-number 1e4 --mass-scaling off --restitution 0.5 --inertial-number $I0";;
-    nodashpot) echo "--stiffness-number 1e4 --mass-scaling on --contact-damping 0 --inertial-number $I0";;
-    slow)      echo "--stiffness-number 1e4 --mass-scaling on --restitution 0.5 --inertial-number $slow_I";;
+    cand)      echo "--stiffness-number 1e4 --mass-scaling $mass $dashpots --inertial-number $I0";;
+    kappa4)    echo "--stiffness-number 4e4 --mass-scaling $mass $dashpots --inertial-number $I0";;
+    nomass)    echo "--stiffness-number 1e4 --mass-scaling off $dashpots --inertial-number $I0";;
+    nodashpot) echo "--stiffness-number 1e4 --mass-scaling $mass --contact-damping 0 --inertial-number $I0";;
+    slow)      echo "--stiffness-number 1e4 --mass-scaling $mass $dashpots --inertial-number $slow_I";;
     *) echo "lever_runs.sh: kind '$1' is unknown: expected cand, kappa4, nomass, nodashpot or slow" >&2; exit 2;;
   esac
 }
