@@ -91,7 +91,7 @@ def cmd_calibrate(a):
         with open(os.path.join(out, "calibration.json"), "w") as fh:   # rewritten after every grid
             json.dump(results, fh, indent=1)
         if a.save:
-            print(f"  saved to {tensile.save_calibration(r)}", flush=True)
+            print(f"  saved to {tensile.save_calibration(r, a.save)}", flush=True)
     print(json.dumps({n: {k: r[k] for k in ("pb_kn_Pa_m", "tension_at_5pct_kN_per_m", "target_kN_per_m")}
                       for n, r in results.items()}, indent=1))
     return 0
@@ -219,7 +219,9 @@ def parser():
     c.add_argument("--out", required=True, help="output directory (created if needed)")
     c.add_argument("--strain-rate", type=_positive_float, default=10.0, help="strain rate [1/s] (default 10)")
     c.add_argument("--tolerance", type=_positive_float, default=0.01, help="relative tolerance on T(5 %%) (default 0.01)")
-    c.add_argument("--save", action="store_true", help="store the result in the package's calibration file")
+    c.add_argument("--save", metavar="PATH", default=None,
+                   help="merge the result into the calibration file PATH (created if needed), which the grid builders "
+                        "use when GEOGRID_CALIBRATION=PATH is set")
     c.set_defaults(fn=cmd_calibrate)
     h = sub.add_parser("shear", help="one direct shear test (sample, grid, normal stress, 30 mm of shear); "
                                      "resumes an interrupted run in the same --out")

@@ -317,23 +317,33 @@ def measure_apertures(sheet: GridSheet, resolution_mm=0.1):
 
 # ---------------------------------------------------------------- calibrated stiffness
 CALIBRATION_FILE = "grid_calibration.json"
+CALIBRATION_ENV = "GEOGRID_CALIBRATION"
+
+
+def calibration_path():
+    """The calibration file the grid builders read: $GEOGRID_CALIBRATION when set (one that
+    `scripts/geogrid calibrate --save PATH` wrote), else the package's own
+    (data/grid_calibration.json)."""
+    import os
+    return os.environ.get(CALIBRATION_ENV) or os.path.join(os.path.dirname(__file__), "data", CALIBRATION_FILE)
 
 
 def calibrated_parameters(name, path=None):
     """Table 2's parameters with the bond stiffnesses of the saved calibration of grid `name`
-    (py/yade_geogrid/data/grid_calibration.json, written by `scripts/geogrid calibrate --save`).
-    FileNotFoundError/KeyError with the command to run when there is none."""
+    in `path` (default calibration_path()). FileNotFoundError/KeyError with the command to run
+    when there is none."""
     import json
     import os
     from . import materials
     spec = grid(name)
-    path = path or os.path.join(os.path.dirname(__file__), "data", CALIBRATION_FILE)
+    path = path or calibration_path()
+    todo = f"run `scripts/geogrid calibrate --grid {spec.name} --save {path}`"
     if not os.path.exists(path):
-        raise FileNotFoundError(f"{path} not found: run `scripts/geogrid calibrate --grid {spec.name} --save`")
+        raise FileNotFoundError(f"{path} not found: {todo}")
     with open(path) as fh:
         data = json.load(fh)
     if spec.name not in data:
-        raise KeyError(f"grid {spec.name} is not calibrated in {path}: run `scripts/geogrid calibrate --grid {spec.name} --save`")
+        raise KeyError(f"grid {spec.name} is not calibrated in {path}: {todo}")
     c = data[spec.name]
     return materials.GEOGRID.replace(pb_kn_Pa_m=c["pb_kn_Pa_m"], pb_ks_Pa_m=c["pb_ks_Pa_m"])
 

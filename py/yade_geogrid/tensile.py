@@ -230,14 +230,9 @@ def calibrate(name, setup=TensileSetup(), tolerance=0.01, max_runs=6, start=None
     raise RuntimeError(f"{spec.name}: calibration did not converge in {max_runs} runs: {runs}")
 
 
-def save_calibration(result, path=None):
-    """Merge one grid's calibration into the package's calibration file: the checkout's
-    py/yade_geogrid/data/ when run by scripts/geogrid (which sets GEOGRID_SOURCE_DIR; YADE
-    runs an installed copy of the package), else next to this module."""
-    if path is None:
-        root = os.environ.get("GEOGRID_SOURCE_DIR")
-        base = os.path.join(root, "py", "yade_geogrid") if root else os.path.dirname(__file__)
-        path = os.path.join(base, "data", grids.CALIBRATION_FILE)
+def save_calibration(result, path):
+    """Merge one grid's calibration into the calibration file `path` (a JSON object by grid
+    name, created if needed; grids.calibrated_parameters reads it). Returns path."""
     data = {}
     if os.path.exists(path):
         with open(path) as fh:

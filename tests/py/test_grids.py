@@ -2,6 +2,7 @@
 between neighbours; in-plane isotropy of TG3 against the biaxial grids; installation in the
 box; the tensile test against the calibrated figure."""
 import math
+import os
 
 import numpy as np
 import pytest
@@ -206,3 +207,19 @@ def test_tensile_test_reproduces_the_calibrated_tension_at_5_percent():
     assert r.tension_at_5pct_kN_per_m == pytest.approx(spec.tension_5pct_kN_m, rel=0.05)
     assert r.broken_bonds == 0
     assert r.clamp_force_mismatch < 0.02      # quasi-static: both clamps feel the same force
+
+
+def test_a_calibration_saved_to_a_path_is_what_the_builders_read_through_the_environment(tmp_path, monkeypatch):
+    path = str(tmp_path / "cal.json")
+    result = dict(grid="BG2", pb_kn_Pa_m=1.5e8, pb_ks_Pa_m=1.5e8, tension_at_5pct_kN_per_m=17.4, target_kN_per_m=17.5,
+                  tolerance=0.01, setup={})
+    assert tensile.save_calibration(result, path) == path
+    tensile.save_calibration(dict(result, grid="TG3", pb_kn_Pa_m=2.5e8, pb_ks_Pa_m=2.5e8), path)   # merged
+    monkeypatch.setenv(grids.CALIBRATION_ENV, path)
+    assert grids.calibration_path() == path
+    assert grids.calibrated_parameters("BG2").pb_kn_Pa_m == 1.5e8
+    assert grids.calibrated_parameters("TG3").pb_ks_Pa_m == 2.5e8
+    with pytest.raises(KeyError, match=f"BG1 is not calibrated in {path}: run .*--save {path}"):
+        grids.calibrated_parameters("BG1")
+    monkeypatch.delenv(grids.CALIBRATION_ENV)
+    assert grids.calibration_path().endswith(os.path.join("data", grids.CALIBRATION_FILE))
