@@ -57,7 +57,6 @@ class ShearCase:
     inertial_number: Optional[float] = None
     stiffness_number: Optional[float] = None
     contact_damping_ratio: Optional[float] = None
-    contact_damping_ratio_shear: Optional[float] = None
     mass_scaling: Optional[bool] = None
 
     def __post_init__(self):
@@ -78,10 +77,9 @@ class ShearCase:
             raise ValueError(f"inertial number = {self.inertial_number} is invalid: expected 0 < I < 1")
         if self.stiffness_number is not None and not self.stiffness_number > 0:
             raise ValueError(f"stiffness number = {self.stiffness_number} is invalid: expected kn / (sigma_n d50) > 0")
-        for k in ("contact_damping_ratio", "contact_damping_ratio_shear"):
-            v = getattr(self, k)
-            if v is not None and not 0 <= v <= 1:
-                raise ValueError(f"{k} = {v} is invalid: expected a critical-damping ratio in [0, 1]")
+        if self.contact_damping_ratio is not None and not 0 <= self.contact_damping_ratio <= 1:
+            raise ValueError(f"contact damping ratio = {self.contact_damping_ratio} is invalid: expected a "
+                             "critical-damping ratio in [0, 1]")
         if not self.servo_integral_steps >= 0:
             raise ValueError(f"servo_integral_steps = {self.servo_integral_steps} is invalid: expected >= 0 steps "
                              "(0: no integral part)")
@@ -100,8 +98,7 @@ def shear_preset(case: ShearCase, preset=None):
     ValueError when the stiffness number asks for a stiffer contact than Table 3's at the
     case's normal stress."""
     levers = dict(shear_inertial_number=case.inertial_number, stiffness_number=case.stiffness_number,
-                  contact_damping_ratio=case.contact_damping_ratio,
-                  contact_damping_ratio_shear=case.contact_damping_ratio_shear, small_grain_mass_scaling=case.mass_scaling)
+                  contact_damping_ratio=case.contact_damping_ratio, small_grain_mass_scaling=case.mass_scaling)
     p = replace(preparation_preset(case, preset), **{k: v for k, v in levers.items() if v is not None})
     f = subballast.contact_stiffness_factor(p, case.normal_stress_Pa)
     if f > 1:

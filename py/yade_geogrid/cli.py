@@ -109,7 +109,7 @@ def cmd_shear(a):
                               friction=a.friction, distance_m=a.distance / 1e3, velocity_m_s=a.velocity,
                               servo_integral_steps=a.servo_integral_steps, checkpoint_mm=a.checkpoint_mm,
                               inertial_number=a.inertial_number, stiffness_number=a.stiffness_number,
-                              contact_damping_ratio=damping, contact_damping_ratio_shear=a.shear_contact_damping,
+                              contact_damping_ratio=damping,
                               mass_scaling=None if a.mass_scaling is None else a.mass_scaling == "on")
     samples = a.samples or os.environ.get("GEOGRID_SAMPLES") or None
     summary = campaign.run_shear(case, _out_dir(a.out), samples_dir=samples)
@@ -249,8 +249,6 @@ def parser():
                    help="critical-damping ratio in [0, 1] of the grains' normal contact dashpots (default: the preset's)")
     h.add_argument("--restitution", type=_positive_float, default=None,
                    help="the same as a coefficient of restitution in (0, 1]")
-    h.add_argument("--shear-contact-damping", type=_non_negative_float, default=None,
-                   help="critical-damping ratio in [0, 1] of the grains' shear contact dashpots (default: the preset's)")
     h.add_argument("--mass-scaling", choices=("on", "off"), default=None,
                    help="grains finer than d50 with the mass of a d50 grain, weight true (default: the preset's)")
     h.add_argument("--samples", default=None,

@@ -104,10 +104,9 @@ def test_shear_passes_its_options_to_the_case(tmp_path, capsys, monkeypatch):
     assert (c.grid, c.checkpoint_mm, c.servo_integral_steps, c.velocity_m_s) == ("none", 1.5, 25.0, 0.01)
     assert (c.stiffness_number, c.mass_scaling, c.contact_damping_ratio, c.inertial_number) == (None, None, None, None)
     cli.main(["shear", "--grid", "none", "--stiffness-number", "1e4", "--mass-scaling", "on", "--restitution", "0.5",
-              "--inertial-number", "4e-3", "--shear-contact-damping", "0.3", "--samples", str(tmp_path / "store"),
-              "--out", str(tmp_path)])
+              "--inertial-number", "4e-3", "--samples", str(tmp_path / "store"), "--out", str(tmp_path)])
     c = seen["case"]
-    assert (c.stiffness_number, c.mass_scaling, c.inertial_number, c.contact_damping_ratio_shear) == (1e4, True, 4e-3, 0.3)
+    assert (c.stiffness_number, c.mass_scaling, c.inertial_number) == (1e4, True, 4e-3)
     assert c.contact_damping_ratio == pytest.approx(materials.damping_ratio(0.5)) and seen["samples"] == str(tmp_path / "store")
     assert cli.main(["shear", "--restitution", "0.5", "--contact-damping", "0.1", "--out", str(tmp_path)]) == 2
     assert "both given" in capsys.readouterr().err

@@ -18,9 +18,8 @@ from test_subballast import SMALL, SMALL_BOX
 KAPPA = 2e4
 LEVERS = campaign.ShearCase(grid="none", normal_stress_Pa=6.7e3, preset="quick", seed=4, distance_m=0.002,
                             velocity_m_s=0.2, checkpoint_mm=1.0, servo_integral_steps=100, stiffness_number=KAPPA,
-                            mass_scaling=True, contact_damping_ratio=0.2, contact_damping_ratio_shear=0.1)
-PLAIN = dataclasses.replace(LEVERS, stiffness_number=None, mass_scaling=None, contact_damping_ratio=None,
-                            contact_damping_ratio_shear=None)
+                            mass_scaling=True, contact_damping_ratio=0.2)
+PLAIN = dataclasses.replace(LEVERS, stiffness_number=None, mass_scaling=None, contact_damping_ratio=None)
 
 
 @pytest.fixture(scope="module")
@@ -47,10 +46,7 @@ def scene_levers(state):
     kn = sorted({round(i.phys.linearKn, 6) for i in O.interactions if i.isReal
                  and O.bodies[i.id1].isClumpMember and O.bodies[i.id2].isClumpMember})
     tw = [e for e in O.engines if isinstance(e, TrueWeight)]
-    shear = {round(i.phys.shearDampingRatio, 12) for i in O.interactions if i.isReal
-             and O.bodies[i.id1].isClumpMember and O.bodies[i.id2].isClumpMember}
-    return dict(grain_contact_kn=kn, damping=grain.normalDampingRatio, shear_damping=grain.shearDampingRatio,
-                contact_shear_damping=shear, true_weight=len(tw[0].ids) if tw else 0)
+    return dict(grain_contact_kn=kn, damping=grain.normalDampingRatio, true_weight=len(tw[0].ids) if tw else 0)
 
 
 def test_tests_differing_in_levers_shear_the_same_prepared_sample(runs):
@@ -79,10 +75,7 @@ def test_a_resumed_test_goes_on_with_its_levers(runs):
     root, store, plain, first, state, resumed, summary = runs
     assert first is None and summary is not None
     assert resumed["damping"] == pytest.approx(0.2) and resumed["true_weight"] == summary["levers"]["mass_scaled_grains"] > 0
-    assert resumed["shear_damping"] == pytest.approx(0.1) and resumed["contact_shear_damping"] == {0.1}
     assert summary["levers"]["contact_damping_ratio"] == pytest.approx(0.2)
-    assert summary["levers"]["contact_damping_ratio_shear"] == pytest.approx(0.1)
-    assert plain["levers"]["contact_damping_ratio_shear"] == 0
 
 
 def test_mass_scaling_of_the_finer_grains_only(runs):
@@ -141,8 +134,6 @@ def test_stiffness_number_factor_and_bad_levers():
         dataclasses.replace(SMALL, stiffness_number=-1.0)
     with pytest.raises(ValueError, match="contact_damping_ratio = 1.5"):
         dataclasses.replace(SMALL, contact_damping_ratio=1.5)
-    with pytest.raises(ValueError, match="contact_damping_ratio_shear = -0.1"):
-        campaign.ShearCase(contact_damping_ratio_shear=-0.1)
     with pytest.raises(ValueError, match="stiffness number = 0"):
         campaign.ShearCase(stiffness_number=0.0)
     with pytest.raises(ValueError, match="inertial number = 2"):
