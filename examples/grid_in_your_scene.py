@@ -24,10 +24,10 @@ import numpy as np
 
 from yade import O, utils
 
-from yade_geogrid import bonds, grids, materials
+from yade_geogrid import bonds, grids, materials, sheets
 
 name = sys.argv[1] if len(sys.argv) > 1 else "BG1"
-spec = grids.grid(name)                  # ValueError naming the grid if it is unknown
+spec = sheets.grid(name)                  # ValueError naming the grid if it is unknown
 p = spec.pitch_mm
 side_mm = float(sys.argv[2]) if len(sys.argv) > 2 else 2.25 * p
 ball_mm = float(sys.argv[3]) if len(sys.argv) > 3 else 1.125 * spec.aperture_mm
@@ -52,7 +52,7 @@ O.engines = bonds.engines(damping=DAMPING, gravity=(0, 0, -G))
 # (2) the sheet's spheres: the middle of the sheet is the middle of an aperture, so that the
 #     ball rests on the ribs around it
 centre = (p / 2, p / 2) if spec.structure == "biaxial" else (p / 2, p * math.sqrt(3) / 6)
-sheet = grids.build_sheet(spec, side_mm, side_mm, origin_mm=(side_mm / 2 - centre[0], side_mm / 2 - centre[1]))
+sheet = sheets.build_sheet(spec, side_mm, side_mm, origin_mm=(side_mm / 2 - centre[0], side_mm / 2 - centre[1]))
 # (3) into the scene at z = 0, with Table 2's material and the saved calibrated bond stiffness
 gb = grids.add_sheet(sheet, z_m=0.0)
 # (4) bond every touching pair (one step); raises if the sheet would fall in pieces

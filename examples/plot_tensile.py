@@ -9,7 +9,7 @@ import sys
 
 import numpy as np
 
-from yade_geogrid import grids, plots
+from yade_geogrid import plots, sheets
 
 out, dirs = sys.argv[1], sys.argv[2:]
 curves = []
@@ -17,7 +17,7 @@ for d in dirs:
     with open(os.path.join(d, "summary.json")) as fh:
         name = json.load(fh)["grid"]
     rec = np.genfromtxt(os.path.join(d, "tensile.csv"), delimiter=",", skip_header=2)
-    curves.append((rec[:, 0], rec[:, 1], name, grids.grid(name)))
+    curves.append((rec[:, 0], rec[:, 1], name, sheets.grid(name)))
 plots.tensile_curves(curves, out, title="DEM tensile tests, calibrated bond stiffness")
 print("wrote", out)
 import os as _os  # noqa: E402

@@ -27,9 +27,9 @@ import time
 from dataclasses import dataclass, asdict, replace
 from typing import Optional
 
-from . import grids, records, subballast
+from . import grids, records, sheets, subballast
 
-GRID_CHOICES = ("none",) + tuple(sorted(grids.GRIDS))
+GRID_CHOICES = ("none",) + tuple(sorted(sheets.GRIDS))
 SNAPSHOT_STRAINS = records.SNAPSHOT_STRAINS
 #: thickness of the layers whose mean contact force a summary states at each snapshot [m]: the
 #: one centred on the shear plane (where a grid lies), the sample's top one (under the plate)

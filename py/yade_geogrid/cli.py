@@ -41,12 +41,12 @@ def cmd_sample(a):
 
 
 def cmd_grid(a):
-    from . import grids, plots, bonds
+    from . import grids, plots, bonds, sheets
     from yade import O, utils
-    spec = grids.grid(a.grid)
+    spec = sheets.grid(a.grid)
     out = _out_dir(a.out)
     t0 = time.time()
-    sheet = grids.build_sheet(spec)
+    sheet = sheets.build_sheet(spec)
     O.reset()
     gb = grids.add_sheet(sheet, 0.0, grids.materials_for(spec.name, a.uncalibrated))
     O.engines = bonds.engines()
@@ -63,8 +63,8 @@ def cmd_grid(a):
 
 
 def cmd_tensile(a):
-    from . import grids, plots, tensile
-    spec = grids.grid(a.grid)
+    from . import grids, plots, sheets, tensile
+    spec = sheets.grid(a.grid)
     out = _out_dir(a.out)
     setup = tensile.TensileSetup(strain_rate_per_s=a.strain_rate)
     params = grids.materials_for(spec.name, a.uncalibrated)
@@ -81,8 +81,8 @@ def cmd_tensile(a):
 
 
 def cmd_calibrate(a):
-    from . import grids, tensile
-    names = sorted(grids.GRIDS) if a.grid == "all" else [grids.grid(a.grid).name]
+    from . import sheets, tensile
+    names = sorted(sheets.GRIDS) if a.grid == "all" else [sheets.grid(a.grid).name]
     out = _out_dir(a.out)
     results = {}
     for name in names:
@@ -170,8 +170,8 @@ def cmd_report(a):
 def _grid_name(*extra):
     """An argparse type accepting the grids' names and the extra words given (e.g. "none")."""
     def check(s):
-        from . import grids
-        choices = tuple(extra) + tuple(sorted(grids.GRIDS))
+        from . import sheets
+        choices = tuple(extra) + tuple(sorted(sheets.GRIDS))
         if s not in choices:
             raise argparse.ArgumentTypeError(f"{s!r} is unknown: expected one of {', '.join(choices)}")
         return s

@@ -35,7 +35,7 @@ from typing import Optional
 
 import numpy as np
 
-from . import grids, materials
+from . import grids, materials, sheets
 
 
 @dataclass(frozen=True)
@@ -96,7 +96,7 @@ def specimen_sheet(spec, setup: TensileSetup):
     p, w = spec.pitch_mm, spec.rib_width_mm
     band = p if spec.structure == "biaxial" else p * math.sqrt(3) / 2
     length, width = (setup.n_cells + 1) * p, setup.n_ribs * band
-    sheet = grids.build_sheet(spec, length, width, origin_mm=(p / 2, band / 2))
+    sheet = sheets.build_sheet(spec, length, width, origin_mm=(p / 2, band / 2))
     grip = p / 2 + w
     return sheet, dict(length_mm=length, width_mm=width, grip_mm=grip, gauge_mm=length - 2 * grip,
                        n_ribs=setup.n_ribs, n_cells=setup.n_cells, n_spheres=sheet.n_spheres)
@@ -110,7 +110,7 @@ def tensile_test(name, params=None, setup=TensileSetup(), stop_strain=None, csv_
     from yade import O, utils
     from yade.wrapper import GlobalStiffnessTimeStepper
     from . import bonds
-    spec = grids.grid(name)
+    spec = sheets.grid(name)
     params = params or grids.calibrated_parameters(spec.name)
     if stop_strain is not None and not stop_strain > 0:
         raise ValueError(f"stop_strain = {stop_strain} is invalid: expected a value > 0")
@@ -202,7 +202,7 @@ def tensile_test(name, params=None, setup=TensileSetup(), stop_strain=None, csv_
 def calibrate(name, setup=TensileSetup(), tolerance=0.01, max_runs=6, start=None, progress=True):
     """Bond stiffness (k̄n = k̄s) giving Table 1's tension at 5 % strain within `tolerance`
     (see the module doc). Returns dict(pb_kn_Pa_m, pb_ks_Pa_m, runs=[(k, T5), ...])."""
-    spec = grids.grid(name)
+    spec = sheets.grid(name)
     if not 0 < tolerance < 0.05:
         raise ValueError(f"tolerance = {tolerance} is invalid: expected 0 < tolerance < 0.05")
     target = spec.tension_5pct_kN_m

@@ -12,6 +12,8 @@ try:
     from yade import O  # noqa: E402
 except ImportError:   # plain python3: only the files that do not import YADE can run
     O = None
+if O is not None and os.environ.get("GEOGRID_WITHOUT_YADE"):
+    raise RuntimeError("GEOGRID_WITHOUT_YADE is set but YADE is importable: expected a python3 without YADE on its path")
 
 
 @pytest.fixture(autouse=True)

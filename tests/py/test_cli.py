@@ -143,8 +143,8 @@ def test_yade_batch_runs_table_lines_with_the_plugin(tmp_path):
     (tmp_path / "t.table").write_text("description grid\nrun1 'BG1'\nrun2 'TG3'\n")
     (tmp_path / "job.py").write_text(
         "import os\nfrom yade import utils\nutils.readParamsFromTable(grid='', noTableOk=False)\n"
-        "from yade.params import table\nfrom yade.wrapper import ParallelBondMat\nfrom yade_geogrid import grids\n"
-        "print('GRID', table.grid, grids.grid(table.grid).name, ParallelBondMat().pbMomentFactor)\nos._exit(0)\n")
+        "from yade.params import table\nfrom yade.wrapper import ParallelBondMat\nfrom yade_geogrid import sheets\n"
+        "print('GRID', table.grid, sheets.grid(table.grid).name, ParallelBondMat().pbMomentFactor)\nos._exit(0)\n")
     batch = os.path.join(HERE, "..", "..", "scripts", "yade-batch")
     r = subprocess.run([batch, "-j", "2", "--job-threads", "1", "--plot-update", "0", "--log", str(tmp_path / "@.log"),
                         str(tmp_path / "t.table"), str(tmp_path / "job.py")], capture_output=True, text=True,

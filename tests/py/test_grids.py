@@ -1,5 +1,4 @@
-"""Geogrid sheets: counts, apertures and open area measured from the built sheets; bonds only
-between neighbours; in-plane isotropy of TG3 against the biaxial grids; installation in the
+"""Geogrids in the scene: bonds only between neighbours; in-plane isotropy of TG3 against the biaxial grids; installation in the
 box; the tensile test against the calibrated figure."""
 import math
 import os
@@ -8,50 +7,21 @@ import numpy as np
 import pytest
 from yade import O, utils
 
-from yade_geogrid import bonds, grids, materials, shearbox, subballast, tensile
+from yade_geogrid import bonds, grids, materials, sheets, shearbox, subballast, tensile
 
 
 @pytest.fixture(scope="module")
-def sheets():
-    return {n: grids.build_sheet(s) for n, s in grids.GRIDS.items()}
+def bg2_sheet():
+    return sheets.build_sheet(sheets.GRIDS["BG2"])
 
 
-def test_unknown_grid_lists_the_valid_ones():
-    with pytest.raises(ValueError, match="'BG3'.*BG1, BG2, TG3"):
-        grids.grid("BG3")
-
-
-@pytest.mark.parametrize("name", sorted(grids.GRIDS))
-def test_counts_apertures_and_open_area_of_the_built_sheet(sheets, name):
-    sheet, spec = sheets[name], grids.GRIDS[name]
-    assert abs(sheet.n_spheres / spec.paper_spheres - 1) <= 0.10        # the issue's +-10 %
-    d = 2000 * sheet.radii
-    assert d.min() >= grids.MIN_DIAMETER_MM - 1e-9 and d.max() <= grids.MAX_DIAMETER_MM + 1e-9
-    rep = grids.measure_apertures(sheet)
-    # 0.1 mm raster: an aperture of ~40 mm is measured to ~0.3 % (one pixel on each edge);
-    # the spheres' scalloped rib edges open it a little more, so 2 % on size.
-    assert np.median(rep.apertures_mm) == pytest.approx(spec.aperture_mm, rel=0.02)
-    assert rep.open_area_percent == pytest.approx(spec.open_area_percent, abs=1.5)
-    if spec.structure == "biaxial":      # every cell between two rib lines each way is enclosed
-        nx, ny = (len(np.unique(np.round(sheet.nodes[:, k], 6))) for k in (0, 1))
-        assert rep.n_apertures == (nx - 1) * (ny - 1)
-    else:                                # most of the sheet's cells (the rest are cut by its edges)
-        assert rep.n_apertures > 0.5 * 0.3 * 0.3 / (spec.cell_area_mm2 * 1e-6)
-    # junctions larger than rib centres: spheres at the nodes are the junction diameter, those
-    # half a pitch from any node the rib's
-    dist = np.min(np.linalg.norm(sheet.centres[:, None, :2] - sheet.nodes[None, :, :], axis=2), axis=1) * 1000
-    near, mid = d[dist < 1.0], d[dist > 0.45 * spec.pitch_mm]
-    assert near.min() == pytest.approx(spec.junction_diameter_mm, rel=0.1)
-    assert mid.max() < near.min()
-
-
-def test_bonds_only_between_neighbouring_grid_spheres(sheets):
-    sheet = sheets["BG2"]
+def test_bonds_only_between_neighbouring_grid_spheres(bg2_sheet):
+    sheet = bg2_sheet
     gb = grids.add_sheet(sheet, 0.0, materials.GEOGRID)
     O.engines = bonds.engines()
     O.dt = utils.PWaveTimeStep()   # replaced by the bonded spheres' critical step once bonded
     n = grids.bond_sheet(gb)
-    expected = grids.neighbour_pairs(sheet.centres, sheet.radii, factor=1.001)
+    expected = sheets.neighbour_pairs(sheet.centres, sheet.radii, factor=1.001)
     assert n == len(expected)
     got = set()
     for i in O.interactions:
@@ -67,11 +37,11 @@ def _patch_modulus(name, theta, size_pitches=3, strain=1e-4):
     imposed on the spheres within one rib width of its edge, the inside relaxed:
     C(theta) = 2 W / (eps^2 A) [N/m]."""
     O.reset()
-    spec = grids.GRIDS[name]
+    spec = sheets.GRIDS[name]
     p = spec.pitch_mm
     size = size_pitches * p
     band = p if spec.structure == "biaxial" else p * math.sqrt(3) / 2
-    sheet = grids.build_sheet(spec, size, size, origin_mm=(p / 2, band / 2))
+    sheet = sheets.build_sheet(spec, size, size, origin_mm=(p / 2, band / 2))
     gb = grids.add_sheet(sheet, 0.0, materials.GEOGRID)
     O.engines = bonds.engines(damping=0.7)
     O.dt = utils.PWaveTimeStep()   # replaced by the bonded spheres' critical step once bonded
@@ -192,15 +162,15 @@ def test_bad_grid_input_is_refused_before_any_step():
     with pytest.raises(ValueError, match="'clamped'"):
         grids.install_in_box(box, "BG1", params=materials.GEOGRID, secure="clamped")
     with pytest.raises(ValueError, match="spacing = 1.2"):
-        grids.GridSpec("X", "biaxial", 40, 80, 2, 2, 10, 20, 100, spacing=1.2)
+        sheets.GridSpec("X", "biaxial", 40, 80, 2, 2, 10, 20, 100, spacing=1.2)
     with pytest.raises(ValueError, match="pbRadiusMultiplier|radius"):
-        grids.add_sheet(grids.build_sheet(grids.GRIDS["BG2"], 80, 80), 0.0,
+        grids.add_sheet(sheets.build_sheet(sheets.GRIDS["BG2"], 80, 80), 0.0,
                         materials.GEOGRID.replace(pb_radius_multiplier=0.0))
     assert O.iter == 0
 
 
 def test_tensile_test_reproduces_the_calibrated_tension_at_5_percent():
-    spec = grids.GRIDS["BG1"]
+    spec = sheets.GRIDS["BG1"]
     saved = grids.calibrated_parameters("BG1")
     r = tensile.tensile_test("BG1", saved, stop_strain=0.0505, progress=False)
     # the calibration's tolerance is 1 %; the issue's requirement 5 %

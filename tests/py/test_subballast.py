@@ -160,8 +160,8 @@ def test_interface_preset_grains_fit_the_grids_apertures():
     # the ratios the interface preset is made for, from the grids' Table 1 apertures and the
     # preset's curve: aperture / d50 >= 2.5 for every grid, the largest sieve size below the
     # smallest aperture; the quick preset meets neither (the reason for the interface preset)
-    from yade_geogrid import grids
-    apertures = [g.aperture_mm for g in grids.GRIDS.values()]
+    from yade_geogrid import sheets
+    apertures = [g.aperture_mm for g in sheets.GRIDS.values()]
     inter, quick = sbl.preset("interface"), sbl.preset("quick")
     assert min(apertures) / inter.curve.size_at(50) >= 2.5 and inter.curve.d_max_mm < min(apertures)
     assert min(apertures) / quick.curve.size_at(50) < 2.5 and quick.curve.d_max_mm > min(apertures)
