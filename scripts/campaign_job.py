@@ -8,7 +8,8 @@ import sys
 from yade import utils
 
 utils.readParamsFromTable(grid="TG3", normalStress=6700.0, friction=None, seed=1, preset="quick", distance=0.030,
-                          out="", noTableOk=False)
+                          servoIntegralSteps=400.0, checkpointMm=5.0, inertialNumber=None, stiffnessNumber=None,
+                          contactDamping=None, massScaling=None, samples=None, out="", noTableOk=False)
 from yade.params import table  # noqa: E402
 
 from yade_geogrid import campaign  # noqa: E402
@@ -16,7 +17,7 @@ from yade_geogrid import campaign  # noqa: E402
 if not table.out:
     raise ValueError("the table line has no `out` directory")
 case = campaign.case_from_table_params(table)
-summary = campaign.run_shear(case, table.out)
+summary = campaign.run_shear(case, table.out, samples_dir=table.samples)
 print({k: summary[k] for k in ("peak_stress_ratio", "shear_strain_at_peak", "normal_strain_at_10pct", "seconds")})
 sys.stdout.flush()
 os._exit(0 if summary else 1)

@@ -484,28 +484,40 @@ class CampaignCase:
         return f"{self.group}_s{self.case.seed}"
 
 
-def paper_cases(preset="quick", seeds=3):
+def paper_cases(preset="quick", seeds=3, **settings):
     """The paper's cases, each with seeds 1..seeds: unreinforced at 6.7, 20.5 and 45 kPa; the
     friction study at 35 kPa (mu = 0.5, 0.7, 0.85, 1.0); BG1, BG2 and TG3 at 6.7 kPa. Every
-    case runs with the same preset (Tables 2 and 3, the grid calibration)."""
+    case runs with the same preset (Tables 2 and 3, the grid calibration) and the same
+    `settings`: ShearCase fields of the test's settings (TABLE_SETTINGS: the levers, the
+    servo's integral part, the checkpoint interval)."""
     if not (isinstance(seeds, int) and seeds >= 1):
         raise ValueError(f"seeds = {seeds!r} is invalid: expected an integer >= 1")
+    unknown = sorted(set(settings) - set(TABLE_SETTINGS.values()))
+    if unknown:
+        raise ValueError(f"settings {', '.join(unknown)} are not a campaign's: expected some of "
+                         f"{', '.join(TABLE_SETTINGS.values())}")
     subballast.preset(preset)
     groups = [(f"none_{s:g}kPa", dict(grid="none", normal_stress_Pa=s * 1e3)) for s in (6.7, 20.5, 45.0)]
     groups += [(f"none_35kPa_mu{mu:g}", dict(grid="none", normal_stress_Pa=35e3, friction=mu)) for mu in (0.5, 0.7, 0.85, 1.0)]
     groups += [(f"{g}_6.7kPa", dict(grid=g, normal_stress_Pa=6.7e3)) for g in ("BG1", "BG2", "TG3")]
-    return [CampaignCase(name, ShearCase(preset=preset, seed=seed, **kw)) for name, kw in groups
+    return [CampaignCase(name, ShearCase(preset=preset, seed=seed, **kw, **settings)) for name, kw in groups
             for seed in range(1, seeds + 1)]
 
 
-TABLE_COLUMNS = ("description", "grid", "normalStress", "friction", "seed", "preset", "distance", "out")
+# the settings every case of a campaign shares: table column -> ShearCase field
+TABLE_SETTINGS = {"servoIntegralSteps": "servo_integral_steps", "checkpointMm": "checkpoint_mm",
+                  "inertialNumber": "inertial_number", "stiffnessNumber": "stiffness_number",
+                  "contactDamping": "contact_damping_ratio", "massScaling": "mass_scaling"}
+TABLE_COLUMNS = ("description", "grid", "normalStress", "friction", "seed", "preset", "distance") + \
+    tuple(TABLE_SETTINGS) + ("samples", "out")
 
 
-def write_table(cases, out_dir, path):
+def write_table(cases, out_dir, path, samples_dir=None):
     """A yade-batch parameter table of `cases` (one line each; values are Python literals, as
-    yade.utils.readParamsFromTable evaluates them), each run writing to out_dir/<name>.
-    Cases whose out_dir/<name>/summary.json exists are left out (done). Returns the lines
-    written (without the header)."""
+    yade.utils.readParamsFromTable evaluates them), each run writing to out_dir/<name> and
+    sharing the store of prepared samples `samples_dir` (None: none). Cases whose
+    out_dir/<name>/summary.json exists are left out (done). Returns the lines written
+    (without the header)."""
     rows = []
     for c in cases:
         d = os.path.join(out_dir, c.name)
@@ -513,7 +525,8 @@ def write_table(cases, out_dir, path):
             continue
         k = c.case
         rows.append([c.name, repr(k.grid), repr(k.normal_stress_Pa), repr(k.friction), repr(k.seed), repr(k.preset),
-                     repr(k.distance_m), repr(os.path.abspath(d))])
+                     repr(k.distance_m)] + [repr(getattr(k, f)) for f in TABLE_SETTINGS.values()] +
+                    [repr(samples_dir), repr(os.path.abspath(d))])
     with open(path + ".tmp", "w") as fh:
         fh.write("# yade-geogrid direct shear campaign: run with\n#   scripts/yade-batch TABLE scripts/campaign_job.py\n")
         fh.write(" ".join(TABLE_COLUMNS) + "\n")
@@ -528,4 +541,5 @@ def write_table(cases, out_dir, path):
 def case_from_table_params(p):
     """ShearCase of a yade-batch job's parameters (yade.params.table)."""
     return ShearCase(grid=p.grid, normal_stress_Pa=float(p.normalStress), friction=p.friction, seed=int(p.seed),
-                     preset=p.preset, distance_m=float(p.distance))
+                     preset=p.preset, distance_m=float(p.distance),
+                     **{f: getattr(p, col) for col, f in TABLE_SETTINGS.items()})

@@ -97,22 +97,29 @@ def cmd_calibrate(a):
     return 0
 
 
-def cmd_shear(a):
-    from . import campaign
+def _test_settings(a):
+    """The ShearCase fields that the options of _add_test_settings set."""
     from . import materials
     damping = a.contact_damping
     if a.restitution is not None:
         if damping is not None:
             raise ValueError("--contact-damping and --restitution both given: expected one of them")
         damping = materials.damping_ratio(a.restitution)
+    return dict(servo_integral_steps=a.servo_integral_steps, checkpoint_mm=a.checkpoint_mm,
+                inertial_number=a.inertial_number, stiffness_number=a.stiffness_number, contact_damping_ratio=damping,
+                mass_scaling=None if a.mass_scaling is None else a.mass_scaling == "on")
+
+
+def _samples_dir(a):
+    return a.samples or os.environ.get("GEOGRID_SAMPLES") or None
+
+
+def cmd_shear(a):
+    from . import campaign
     case = campaign.ShearCase(grid=a.grid, normal_stress_Pa=a.normal_stress, preset=a.preset, seed=a.seed,
                               friction=a.friction, distance_m=a.distance / 1e3, velocity_m_s=a.velocity,
-                              servo_integral_steps=a.servo_integral_steps, checkpoint_mm=a.checkpoint_mm,
-                              inertial_number=a.inertial_number, stiffness_number=a.stiffness_number,
-                              contact_damping_ratio=damping,
-                              mass_scaling=None if a.mass_scaling is None else a.mass_scaling == "on")
-    samples = a.samples or os.environ.get("GEOGRID_SAMPLES") or None
-    summary = campaign.run_shear(case, _out_dir(a.out), samples_dir=samples)
+                              **_test_settings(a))
+    summary = campaign.run_shear(case, _out_dir(a.out), samples_dir=_samples_dir(a))
     print(json.dumps({k: summary[k] for k in ("peak_stress_ratio", "shear_strain_at_peak", "normal_strain_at_10pct",
                                               "max_inertial_number", "n_clumps", "n_grid_spheres", "seconds")}, indent=1))
     return 0
@@ -129,10 +136,11 @@ def _source_dir():
 def cmd_campaign(a):
     import subprocess
     from . import campaign
-    cases = campaign.paper_cases(a.preset, a.seeds)
+    cases = campaign.paper_cases(a.preset, a.seeds, **_test_settings(a))
     out = _out_dir(os.path.abspath(a.out))
     table = os.path.join(out, "campaign.table")
-    todo = campaign.write_table(cases, out, table)
+    samples = _samples_dir(a)
+    todo = campaign.write_table(cases, out, table, samples_dir=os.path.abspath(samples) if samples else None)
     print(f"campaign: {len(cases)} runs ({len(cases) // a.seeds} cases x {a.seeds} seeds), {len(cases) - len(todo)} "
           f"already done; table {table}", flush=True)
     if todo and not a.table_only:
@@ -192,11 +200,35 @@ def _non_negative_float(s):
     return v
 
 
+def _add_test_settings(p):
+    """The options a test's settings take, the same for `shear` and for every case of `campaign`."""
+    p.add_argument("--servo-integral-steps", type=_non_negative_float, default=400.0,
+                   help="the normal-stress servo's integral part during the shear, over this many steps "
+                        "(NormalStressServo.integralSteps; 0: none; default 400)")
+    p.add_argument("--checkpoint-mm", type=_positive_float, default=5.0,
+                   help="save the scene every this many mm of shear [mm] (what an interrupted run resumes from; "
+                        "part of the case, so a run is resumed with its own value; default 5)")
+    p.add_argument("--inertial-number", type=_positive_float, default=None,
+                   help="the shear's inertial number over the shear band (default: the preset's)")
+    p.add_argument("--stiffness-number", type=_positive_float, default=None,
+                   help="contact stiffness from kappa = kn / (sigma_n d50), the same at every normal stress "
+                        "(default: the preset's)")
+    p.add_argument("--contact-damping", type=_non_negative_float, default=None,
+                   help="critical-damping ratio in [0, 1] of the grains' normal contact dashpots (default: the preset's)")
+    p.add_argument("--restitution", type=_positive_float, default=None,
+                   help="the same as a coefficient of restitution in (0, 1]")
+    p.add_argument("--mass-scaling", choices=("on", "off"), default=None,
+                   help="grains finer than d50 with the mass of a d50 grain, weight true (default: the preset's)")
+    p.add_argument("--samples", default=None,
+                   help="a store of prepared samples (by preset, grid, seed): a test starts from its sample there, and "
+                        "one prepared here goes there (default: $GEOGRID_SAMPLES, else none)")
+
+
 def parser():
     ap = argparse.ArgumentParser(prog="scripts/geogrid", description=__doc__)
     sub = ap.add_subparsers(dest="command", required=True)
     s = sub.add_parser("sample", help="generate, compact and relax a subballast sample in the shear box")
-    s.add_argument("--preset", default="quick", help="sample preset: quick (default) or paper")
+    s.add_argument("--preset", default="quick", help="sample preset: quick (default), interface or paper")
     s.add_argument("--seed", type=_positive_int, default=1, help="random seed (default 1)")
     s.add_argument("--out", required=True, help="output directory (created if needed)")
     s.add_argument("--estimate", action="store_true",
@@ -228,40 +260,22 @@ def parser():
     h.add_argument("--grid", default="TG3", type=_grid_name("none"),
                    help="none, BG1, BG2 or TG3 (default TG3)")
     h.add_argument("--normal-stress", type=_positive_float, default=6.7e3, help="normal stress [Pa] (default 6700)")
-    h.add_argument("--preset", default="quick", help="sample preset: quick (default) or paper")
+    h.add_argument("--preset", default="quick", help="sample preset: quick (default), interface or paper")
     h.add_argument("--seed", type=_positive_int, default=1, help="random seed (default 1)")
     h.add_argument("--friction", type=_non_negative_float, default=None, help="grain friction mu (default Table 3's 0.85)")
     h.add_argument("--distance", type=_positive_float, default=30.0, help="shear displacement [mm] (default 30)")
     h.add_argument("--velocity", type=_positive_float, default=None,
                    help="shear velocity [m/s] (default: the preset's inertial number, 1e-3)")
-    h.add_argument("--servo-integral-steps", type=_non_negative_float, default=400.0,
-                   help="the normal-stress servo's integral part during the shear, over this many steps "
-                        "(NormalStressServo.integralSteps; 0: none; default 400)")
-    h.add_argument("--checkpoint-mm", type=_positive_float, default=5.0,
-                   help="save the scene every this many mm of shear [mm] (what an interrupted run resumes from; "
-                        "part of the case, so a run is resumed with its own value; default 5)")
-    h.add_argument("--inertial-number", type=_positive_float, default=None,
-                   help="the shear's inertial number over the shear band (default: the preset's)")
-    h.add_argument("--stiffness-number", type=_positive_float, default=None,
-                   help="contact stiffness from kappa = kn / (sigma_n d50), the same at every normal stress "
-                        "(default: the preset's)")
-    h.add_argument("--contact-damping", type=_non_negative_float, default=None,
-                   help="critical-damping ratio in [0, 1] of the grains' normal contact dashpots (default: the preset's)")
-    h.add_argument("--restitution", type=_positive_float, default=None,
-                   help="the same as a coefficient of restitution in (0, 1]")
-    h.add_argument("--mass-scaling", choices=("on", "off"), default=None,
-                   help="grains finer than d50 with the mass of a d50 grain, weight true (default: the preset's)")
-    h.add_argument("--samples", default=None,
-                   help="a store of prepared samples (by preset, grid, seed): a test starts from its sample there, and "
-                        "one prepared here goes there (default: $GEOGRID_SAMPLES, else none)")
+    _add_test_settings(h)
     h.add_argument("--out", required=True, help="output directory (created if needed; a run there is resumed)")
     h.set_defaults(fn=cmd_shear)
     c = sub.add_parser("campaign", help="the paper's cases x seeds through yade-batch (resumable), then the report")
-    c.add_argument("--preset", default="quick", help="sample preset: quick (default) or paper")
+    c.add_argument("--preset", default="quick", help="sample preset: quick (default), interface or paper")
     c.add_argument("--seeds", type=_positive_int, default=3, help="seeds per case (default 3)")
     c.add_argument("--jobs", type=_positive_int, default=2, help="runs at a time (default 2)")
     c.add_argument("--job-threads", type=_positive_int, default=1, help="OpenMP threads per run (default 1)")
     c.add_argument("--table-only", action="store_true", help="write DIR/campaign.table and stop (e.g. for a cluster)")
+    _add_test_settings(c)
     c.add_argument("--out", required=True, help="output directory: one subdirectory per run")
     c.set_defaults(fn=cmd_campaign)
     r = sub.add_parser("report", help="figures and REPORT.md of a campaign directory, from its CSVs")

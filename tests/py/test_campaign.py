@@ -190,7 +190,10 @@ def test_a_resumed_checkpoint_records_its_fabric_where_it_is_resumed(tiny_run, t
 
 
 def test_paper_cases_and_their_batch_table(tmp_path):
-    cases = campaign.paper_cases("quick", 3)
+    levers = dict(inertial_number=2e-3, stiffness_number=1e4, contact_damping_ratio=0.5, mass_scaling=True,
+                  servo_integral_steps=25.0, checkpoint_mm=2.0)
+    cases = campaign.paper_cases("quick", 3, **levers)
+    assert all(getattr(c.case, k) == v for c in cases for k, v in levers.items())   # every case the same
     assert len(cases) == 30 and len({c.name for c in cases}) == 30
     groups = {c.group for c in cases}
     assert groups == {"none_6.7kPa", "none_20.5kPa", "none_45kPa", "none_35kPa_mu0.5", "none_35kPa_mu0.7",
@@ -199,18 +202,23 @@ def test_paper_cases_and_their_batch_table(tmp_path):
     done.mkdir()
     (done / "summary.json").write_text("{}")
     table = str(tmp_path / "campaign.table")
-    rows = campaign.write_table(cases, str(tmp_path), table)
+    store = str(tmp_path / "samples")
+    rows = campaign.write_table(cases, str(tmp_path), table, samples_dir=store)
     assert len(rows) == 29                           # the finished run is left out
     from yade import utils
     for line in (4, 12, 32):                         # two comment lines, the header, then 29 runs
         utils.readParamsFromTable(tableFileLine=f"{table}:{line}", noTableOk=False, grid="", normalStress=0.0,
-                                  friction=None, seed=0, preset="", distance=0.0, out="")
+                                  friction=None, seed=0, preset="", distance=0.0, servoIntegralSteps=0.0,
+                                  checkpointMm=0.0, inertialNumber=None, stiffnessNumber=None, contactDamping=None,
+                                  massScaling=None, samples=None, out="")
         from yade.params import table as p
         c = campaign.case_from_table_params(p)
         match = [k for k in cases if k.name == os.path.basename(p.out)]
-        assert match and match[0].case == c
+        assert match and match[0].case == c and p.samples == store
     with pytest.raises(ValueError, match="seeds"):
         campaign.paper_cases("quick", 0)
+    with pytest.raises(ValueError, match="settings grid are not a campaign's"):
+        campaign.paper_cases("quick", 1, grid="BG1")
 
 
 def test_shear_velocity_is_the_cases_or_the_presets_inertial_numbers():

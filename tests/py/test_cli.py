@@ -71,10 +71,18 @@ def test_non_positive_strain_rate_is_refused(tmp_path, capsys):
 
 
 def test_campaign_table_only_writes_every_run(tmp_path, capsys):
-    assert cli.main(["campaign", "--preset", "quick", "--seeds", "2", "--table-only", "--out", str(tmp_path)]) == 0
+    assert cli.main(["campaign", "--preset", "quick", "--seeds", "2", "--table-only", "--inertial-number", "2e-3",
+                     "--restitution", "0.5", "--mass-scaling", "on", "--samples", str(tmp_path / "store"),
+                     "--out", str(tmp_path)]) == 0
     lines = [ln for ln in (tmp_path / "campaign.table").read_text().splitlines() if ln and not ln.startswith("#")]
-    assert lines[0].split() == ["description", "grid", "normalStress", "friction", "seed", "preset", "distance", "out"]
+    assert lines[0].split() == ["description", "grid", "normalStress", "friction", "seed", "preset", "distance",
+                                "servoIntegralSteps", "checkpointMm", "inertialNumber", "stiffnessNumber",
+                                "contactDamping", "massScaling", "samples", "out"]
     assert len(lines) == 1 + 20 and "20 runs (10 cases x 2 seeds)" in capsys.readouterr().out
+    row = dict(zip(lines[0].split(), lines[1].split()))
+    assert (row["inertialNumber"], row["massScaling"], row["stiffnessNumber"]) == ("0.002", "True", "None")
+    assert float(row["contactDamping"]) == pytest.approx(materials.damping_ratio(0.5))
+    assert row["samples"] == repr(str(tmp_path / "store"))
 
 
 def test_report_of_a_directory_without_runs_is_an_error(tmp_path, capsys):
