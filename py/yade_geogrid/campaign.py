@@ -485,8 +485,9 @@ class CampaignCase:
 
 
 def paper_cases(preset="quick", seeds=3, **settings):
-    """The paper's cases, each with seeds 1..seeds: unreinforced at 6.7, 20.5 and 45 kPa; the
-    friction study at 35 kPa (mu = 0.5, 0.7, 0.85, 1.0); BG1, BG2 and TG3 at 6.7 kPa. Every
+    """The paper's cases, each with seeds 1..seeds: unreinforced and with BG1, BG2 and TG3 at
+    6.7 kPa; unreinforced at 20.5 and 45 kPa; the friction study at 35 kPa (mu = 0.5, 0.7,
+    0.85, 1.0). Every
     case runs with the same preset (Tables 2 and 3, the grid calibration) and the same
     `settings`: ShearCase fields of the test's settings (TABLE_SETTINGS: the levers, the
     servo's integral part, the checkpoint interval)."""
@@ -497,9 +498,11 @@ def paper_cases(preset="quick", seeds=3, **settings):
         raise ValueError(f"settings {', '.join(unknown)} are not a campaign's: expected some of "
                          f"{', '.join(TABLE_SETTINGS.values())}")
     subballast.preset(preset)
-    groups = [(f"none_{s:g}kPa", dict(grid="none", normal_stress_Pa=s * 1e3)) for s in (6.7, 20.5, 45.0)]
+    # the reinforcement study first (a batch runs the table in order), then the stress and
+    # friction studies
+    groups = [(f"{g}_6.7kPa", dict(grid=g, normal_stress_Pa=6.7e3)) for g in ("none", "BG1", "BG2", "TG3")]
+    groups += [(f"none_{s:g}kPa", dict(grid="none", normal_stress_Pa=s * 1e3)) for s in (20.5, 45.0)]
     groups += [(f"none_35kPa_mu{mu:g}", dict(grid="none", normal_stress_Pa=35e3, friction=mu)) for mu in (0.5, 0.7, 0.85, 1.0)]
-    groups += [(f"{g}_6.7kPa", dict(grid=g, normal_stress_Pa=6.7e3)) for g in ("BG1", "BG2", "TG3")]
     return [CampaignCase(name, ShearCase(preset=preset, seed=seed, **kw, **settings)) for name, kw in groups
             for seed in range(1, seeds + 1)]
 
