@@ -69,7 +69,7 @@ nearest to it at every rate, so the shear runs with `shear_damping` = 0 (frictio
 servo dissipate the energy); the preparation and the consolidation keep `damping`. Whether
 the undamped test is quasi-static at I = 1e-3 is not settled: over three samples of that box
 the rates differ by 5-15 % either way, within its scatter (benchmarks/shear_rate_clumps.py;
-see the README's status).
+see docs/status.md).
 
 Soft preparation. Quasi-static compaction needs a small inertial number, hence a number of
 steps proportional to 1 / dt, and the stable dt goes as 1 / sqrt(kn). With kn scaled by

@@ -16,7 +16,7 @@ width = the mean of the two clamps' reaction forces / specimen width.
 Rate: `strain_rate_per_s` (default 10 /s; the lab's is far slower, but a DEM test is
 quasi-static once the strain added while a stress wave crosses the specimen is small: at
 10 /s about 1e-3 per crossing here). The result's sensitivity to it is measured by
-running at half the rate (see the package README). No gravity; local damping 0.7 (PFC's
+running at half the rate (see docs/method.md). No gravity; local damping 0.7 (PFC's
 default for such calibrations). Out-of-plane buckling is not modelled (the paper's stated
 limitation): the sheet stays plane because nothing pushes it out of its plane.
 

@@ -1,5 +1,5 @@
 """examples/grid_in_your_scene.py, the recipe for a geogrid in a scene of one's own, run on a
-small sheet for a short while (the whole run to rest takes minutes: see the README): the
+small sheet for a short while (the whole run to rest takes minutes: see docs/method.md): the
 recipe builds a bonded sheet in one piece, the sheet holds the ball and keeps every bond."""
 import os
 import runpy
