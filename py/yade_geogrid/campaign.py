@@ -5,7 +5,7 @@ Phases, each ending in a checkpoint in the output directory (DIR/state.json says
 the run got, so that the same call resumes an interrupted run instead of starting again):
 1. prepared: the box; the grid (grids.install_in_box: at the shear plane, secured to the
    walls, two guard walls); the subballast sample generated and compacted around it, the
-   guard walls removed, the sample relaxed (subballast.build_sample). Scene:
+   guard walls removed, the sample relaxed (preparation.build_sample). Scene:
    DIR/prepared.yade.gz.
 2. consolidated: the normal stress applied by the servo (shearbox.consolidate).
 3. shear, in segments of `checkpoint_mm`: rows of DIR/results.csv every 1 mm
@@ -27,7 +27,7 @@ import time
 from dataclasses import dataclass, asdict, replace
 from typing import Optional
 
-from . import grids, records, sheets, subballast
+from . import grids, preparation, records, sheets, subballast
 
 GRID_CHOICES = ("none",) + tuple(sorted(sheets.GRIDS))
 SNAPSHOT_STRAINS = records.SNAPSHOT_STRAINS
@@ -152,7 +152,7 @@ def _prepare(case, out_dir, preset, geometry, progress):
         servo0.dead = True
         O.engines = sb.engines(box, servo0)
         inst = grids.install_in_box(box, case.grid)
-    sample = subballast.build_sample(box, preset, seed=case.seed, progress=progress, grid=inst)  # removes the guards
+    sample = preparation.build_sample(box, preset, seed=case.seed, progress=progress, grid=inst)  # removes the guards
     sb.save_scene(box, os.path.join(out_dir, "prepared.yade.gz"))
     return dict(n_clumps=len(sample.clump_ids), clump_ids=sample.clump_ids, sizes_m=sample.sizes_m,
                 n_spheres_grains=sample.n_spheres,

@@ -1,7 +1,7 @@
 """What a full-size sample costs, from a measured sub-volume.
 
 The full box of a preset is only counted (its grains are drawn, which is fast). A cube of
-`sub_box_m` is then generated (placement and growth as in subballast.build_sample) and
+`sub_box_m` is then generated (placement and growth as in preparation.build_sample) and
 measured: resident memory per sphere after the contacts exist, wall time per step per
 sphere, and YADE's stable time step. Memory and cost per step are extrapolated linearly in
 the number of spheres (cost per sphere-step is constant when contacts per sphere are: the
@@ -28,7 +28,7 @@ import time
 
 import numpy as np
 
-from . import subballast
+from . import preparation, subballast
 
 
 def rss_bytes():
@@ -79,8 +79,8 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.04, timed_steps=300, shear_v
     rss0 = rss_bytes()
     box = sb.build_box(sub)
     t0 = time.time()
-    sample = subballast.build_sample(box, dataclasses.replace(p, curve=sub_curve, start_scale=0.5), seed=seed,
-                                     stop_after="grow")
+    sample = preparation.build_sample(box, dataclasses.replace(p, curve=sub_curve, start_scale=0.5), seed=seed,
+                                      stop_after=preparation.grow)
     # Timed at the growth's soft stiffness: the work per step is that of the contact network,
     # whatever the stiffness; the time step of the shear stiffness follows from
     # dt ~ 1 / sqrt(k), every linear stiffness (grains and walls) being scaled alike.

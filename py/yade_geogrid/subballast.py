@@ -41,7 +41,7 @@ the grid's spheres are held still (not dynamic) through growth and compaction, s
 growParticles leaves them alone and the soft stages keep their long time step; the guards
 come out after the compaction and the sample is compacted again (`guard_settle_max_steps`) with
 the lower layer, which the guards kept from the plate; the grid is released once the
-stiffness is restored (release_grid): the sheet's spheres at the walls held horizontally,
+stiffness is restored (preparation.release_grid): the sheet's spheres at the walls held horizontally,
 free vertically (grids.install_in_box), and the mass of every grid sphere scaled by
 `grid_mass_scale` with its weight kept true (grids.scale_grid_mass). By default (None) the
 scale is (dt_grains / dt_grid)^2, at least 1: the factor that brings the bonded sheet's
@@ -96,7 +96,6 @@ Mass properties of every clump come from the exact integration of the union of i
 import json
 import math
 import os
-import time
 from dataclasses import dataclass, field
 from typing import Optional
 
@@ -581,225 +580,6 @@ def sieve_sizes_from_scene(clump_ids):
     return np.array(out)
 
 
-def release_grid(inst, mass_scale=None):
-    """Let the grid of Installation `inst`, held still through the soft stages, move: its
-    spheres become dynamic (at rest, the secured ones held horizontally) with their mass and
-    inertia x `mass_scale` (None: the time-step rule of the module doc), their weight kept
-    true (grids.scale_grid_mass); the time step is capped at the sheet's critical one.
-    Returns the figures for the summary."""
-    from yade import O
-    from . import bonds, grids
-    O.run(1, True)      # the time stepper's dt for the grains alone (the grid is not dynamic yet)
-    ts = bonds.engines_of("GlobalStiffnessTimeStepper")
-    if ts:
-        ts[0].timeStepUpdateInterval, every = 1, ts[0].timeStepUpdateInterval
-        O.run(1, True)
-        ts[0].timeStepUpdateInterval = every
-    dt_grains = O.dt
-    for i in inst.grid.ids:
-        O.bodies[i].dynamic = True
-        O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
-    for i in inst.secured:
-        O.bodies[i].state.blockedDOFs = grids.SECURED_DOFS
-    grids.scale_grid_mass(inst.grid.ids, 1.0)
-    dt_grid = grids.bonded_timestep(inst.grid.ids, ts[0].timestepSafetyCoefficient if ts else 0.8)
-    scale = mass_scale if mass_scale is not None else max(1.0, (dt_grains / dt_grid) ** 2)
-    grids.scale_grid_mass(inst.grid.ids, scale)
-    grids.refresh_timestep(inst.grid.ids)
-    return dict(grid_mass_scale=scale, grains_timestep_s=dt_grains, grid_true_timestep_s=dt_grid,
-                timestep_after_release_s=O.dt)
-
-
-def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop_after=None, grid=None):
-    """Generate, compact and relax a sample in the box of the current scene (see the module
-    doc). Returns a Sample whose summary holds the figures of each stage.
-    stop_after: 'place' or 'grow' to stop early (tests).
-    grid: a grids.Installation already in the box: grains are placed above and below its
-    guarded slab (the sample's mass is that of the box volume less the slab's); the grid is
-    held still and the guard walls keep the slab clear during growth and compaction; then the
-    guards are removed and the upper layer settles onto the grid under the compaction stress
-    (still soft), and the grid is released once Table 3's stiffness is back."""
-    from yade import O, utils
-    from . import bonds, shearbox as sb
-    t0 = time.time()
-    rng = np.random.default_rng(seed)
-    shapes = grain_shapes(p.spheres_per_clump, library)
-    g = box.geometry
-    slab = None if grid is None else grid.slab_m
-    height = g.height_m - (0.0 if slab is None else slab[1] - slab[0])
-    grains = draw_sample(p, g.length_m * g.width_m * height, shapes, rng)
-    mat = O.materials.append(materials.make_material(p.params.replace(friction=0.0), label="grains"))
-    top = g.height_m
-    placements = place(grains, shapes, (0, 0, 0), (g.length_m, g.width_m, top), p.start_scale, rng, slab=slab,
-                       progress=progress)
-    cids, members = create_clumps(grains, shapes, placements, p.start_scale, O.materials[mat], p.params)
-    n_spheres = sum(len(m) for m in members)
-    sample = Sample(p.name, seed, cids, [gr.size_m for gr in grains], [shapes[gr.shape].name for gr in grains], n_spheres)
-    s = sample.summary
-    s.update(preset=p.name, seed=seed, n_clumps=len(cids), n_spheres=n_spheres,
-             spheres_per_clump=p.spheres_per_clump or "all", place_seconds=time.time() - t0)
-    if progress:
-        print(f"sample '{p.name}' seed {seed}: {len(cids)} clumps, {n_spheres} spheres placed "
-              f"in {s['place_seconds']:.1f} s", flush=True)
-    if stop_after == "place":
-        return sample
-    # growth under the compaction stress, frictionless
-    plate = O.bodies[box.plate]
-    # the plate starts just above the highest grain: at its speed cap it would otherwise strike the
-    # loose cloud like a hammer after a long free approach
-    highest = max(c[2] + shapes[gr.shape].bounding_radius * gr.size_m * p.start_scale for gr, (c, _) in zip(grains, placements))
-    plate.state.pos = (plate.state.pos[0], plate.state.pos[1], highest + plate.shape.extents[2] + 1e-4)
-    servo = sb.normal_stress_servo(box, p.compaction_stress_Pa, max_velocity_m_s=p.plate_velocity_m_s)
-    # "lid": the plate stays where it is until the growing grains load it to the compaction
-    # stress, then the servo takes over
-    servo.dead = p.growth_plate == "lid"
-    plate_area = g.length_m * g.width_m
-    O.engines = sb.engines(box, servo, damping=p.damping, gravity=(0, 0, -G))
-    scale_contact_stiffness(p.prep_stiffness_factor)
-    O.dt = 1e-7
-    O.step()
-    scale = [p.start_scale]
-
-    held = [0]
-    done = [0]  # growth steps taken
-    collider = bonds.labelled("collider")
-
-    def grow():
-        if scale[0] >= 1.0:
-            return
-        if servo.dead and O.forces.f(box.plate, True)[2] / plate_area >= servo.targetStress:   # grains push it up
-            servo.dead = False
-        if not servo.dead and servo.measuredStress > 5 * servo.targetStress:  # let the plate make room first
-            held[0] += 1
-            return
-        done[0] += p.growth_interval
-        t = min(1.0, done[0] / p.growth_steps)
-        target = 1.0 - (1.0 - p.start_scale) * (1.0 - t) ** 2  # fast while loose, slowing to 0 at the end
-        f = target / scale[0]
-        if f > 1:
-            utils.growParticles(f, updateMass=True, dynamicOnly=True)
-            scale[0] = target if t < 1 else 1.0
-            # the collider reruns only when bodies have moved by its Verlet distance; grown
-            # bodies must have their bounds refreshed now or new contacts are missed
-            collider()
-
-    def quench():
-        for i in cids:
-            st = O.bodies[i].state
-            st.vel = st.angVel = (0, 0, 0)
-
-    if grid is not None:
-        # held still until Table 3's stiffness is back: growParticles grows every dynamic body,
-        # and the soft stages' time step is far above the bonded sheet's critical one
-        for i in grid.grid.ids:
-            O.bodies[i].dynamic = False
-    bonds.insert_before_integrator(sb.pyrunner(grow, p.growth_interval, label="growth"))
-    if p.quench_interval:
-        bonds.insert_before_integrator(sb.pyrunner(quench, p.quench_interval, label="quench"))
-    t1 = time.time()
-    it0 = O.iter
-    block = 0
-    while scale[0] < 1.0 - 1e-12:
-        O.run(100, True)   # short blocks: stop as soon as the grains are full size
-        block += 1
-        if progress and block % 10 == 0:
-            stress = O.forces.f(box.plate, True)[2] / plate_area if servo.dead else servo.measuredStress
-            print(f"  growth: step {O.iter}  scale {scale[0]:.3f}  plate {box.plate_bottom_z() * 1e3:.1f} mm "
-                  f"({'held' if servo.dead else 'servo'})  stress {stress / 1e3:.2f} kPa  dt {O.dt:.2e} s  "
-                  f"{time.time() - t0:6.0f} s", flush=True)
-    O.engines = [e for e in O.engines if getattr(e, "label", "") not in ("growth", "quench")]
-    s["growth_plate_released"] = not servo.dead
-    servo.dead = False
-    check_calm(cids, "growth")
-    s.update(growth_steps=O.iter - it0, growth_seconds=time.time() - t1, growth_held=held[0])
-    if stop_after == "grow":
-        return sample
-    # compaction: frictionless, at the compaction stress, until the plate stops
-    t1, it0 = time.time(), O.iter
-
-    def until_plate_stops(stage, max_steps):
-        """Run in blocks of 1000 steps until the plate moves less than settle_drift x H in
-        one, or for max_steps; True if it stopped."""
-        z_last, start = box.plate_bottom_z(), O.iter
-        while O.iter - start < max_steps:
-            O.run(1000, True)
-            z = box.plate_bottom_z()
-            if progress:
-                print(f"  {stage}: step {O.iter}  plate {z * 1e3:.2f} mm  stress {servo.measuredStress / 1e3:.2f} kPa  "
-                      f"{time.time() - t0:6.0f} s", flush=True)
-            if abs(z - z_last) < p.settle_drift * g.height_m:
-                return True
-            z_last = z
-        return False
-
-    settled = until_plate_stops("compaction", p.compaction_max_steps)
-    if grid is not None and grid.guards:
-        # the guard walls come out now, while the contacts are still soft: the upper layer
-        # settles onto the (still held) grid in a few hundred steps rather than many thousands
-        grid.remove_guards()
-        s["guards_removed_settled"] = until_plate_stops("guards removed", p.guard_settle_max_steps)
-    gamma, n, h = unit_weight(box, cids)
-    s.update(compaction_steps=O.iter - it0, compaction_seconds=time.time() - t1, compaction_settled=settled,
-             compacted_unit_weight_kN_per_m3=gamma, compacted_porosity=n)
-    # Table 3's stiffness (or the stiffness number's at the compaction stress) back, doubling
-    # every restore_steps under the compaction stress (a sudden x1000 would turn the soft
-    # overlaps into a blast); the finer grains' masses scaled first when the preset does
-    t1, it0 = time.time(), O.iter
-    s["small_grain_mass_scaling"] = p.small_grain_mass_scaling
-    if p.small_grain_mass_scaling:
-        s.update(scale_small_grain_masses(cids, sample.sizes_m, p.curve.size_at(50) / 1000,
-                                          gravity=bonds.labelled("newton").gravity))
-    s["stiffness_factor"] = rescale_stiffness(
-        p.prep_stiffness_factor, contact_stiffness_factor(p, p.compaction_stress_Pa), p.restore_steps,
-        (lambda f: print(f"  stiffness x{f:.4g}: step {O.iter}  plate {box.plate_bottom_z() * 1e3:.2f} mm  "
-                         f"stress {servo.measuredStress / 1e3:.2f} kPa  dt {O.dt:.2e} s  "
-                         f"{time.time() - t0:6.0f} s", flush=True)) if progress else None)
-    check_calm(cids, "stiffness restored")
-    if grid is not None:
-        s.update(release_grid(grid, p.grid_mass_scale))
-    s.update(restore_steps=O.iter - it0, restore_seconds=time.time() - t1)
-    # friction restored under the compaction stress, until the plate stops
-    set_grain_friction(mat, p.params.friction)
-    until_plate_stops("friction on", (p.compaction_max_steps // 1000 + 1) * 1000)
-    # relaxation under the compaction stress (the servo keeps the plate on the sample, which
-    # goes on settling where a geogrid sags under it)
-    t1, it0 = time.time(), O.iter
-    last, calm = None, 0
-    total_mass = sum(O.bodies[i].state.mass for i in cids)
-    energy_scale = total_mass * G * p.curve.size_at(50) / 1000
-    while True:
-        O.run(500, True)
-        ub = unbalanced_force_ratio(cids)
-        mean = sb.boundary_stresses(box)["mean"]
-        stable = last is not None and abs(mean - last) <= p.relax_tolerance * abs(last)
-        calm = calm + 1 if (stable and ub < p.relax_unbalanced) else 0
-        if progress:
-            bs = sb.boundary_stresses(box)
-            print(f"  relaxation: step {O.iter}  mean stress {mean / 1e3:7.3f} kPa (base {bs['base'] / 1e3:.3f}, "
-                  f"x {bs['x'] / 1e3:.3f}, y {bs['y'] / 1e3:.3f}, plate {bs['plate'] / 1e3:.3f})  unbalanced {ub:.4f}  "
-                  f"{time.time() - t0:6.0f} s", flush=True)
-        if calm >= p.relax_checks:
-            break
-        last = mean
-        if O.iter - it0 > p.relax_max_steps:
-            raise RuntimeError(f"relaxation did not converge in {p.relax_max_steps} steps "
-                               f"(unbalanced force ratio {ub:.3g}, mean stress {mean:.4g} Pa)")
-    ek = kinetic_energy(cids) / energy_scale
-    bstress = sb.boundary_stresses(box)
-    stress = bstress["plate"]
-    O.engines = [e for e in O.engines if e is not servo]
-    gamma, n, h = unit_weight(box, cids)
-    s.update(relax_steps=O.iter - it0, relax_seconds=time.time() - t1, relaxed_plate_stress_kPa=stress / 1e3,
-             relaxed_mean_stress_kPa=mean / 1e3, relaxed_base_stress_kPa=bstress["base"] / 1e3,
-             relaxed_kinetic_energy_M_g_d50=ek,
-             unbalanced_force=ub, unit_weight_kN_per_m3=gamma, porosity=n, sample_height_m=h,
-             target_unit_weight_kN_per_m3=TARGET_UNIT_WEIGHT_KN_M3,
-             target_solid_fraction=TARGET_UNIT_WEIGHT_KN_M3 * 1e3 / (p.params.density_kg_m3 * G),
-             max_grain_speed_m_s=max(O.bodies[i].state.vel.norm() for i in cids),
-             timestep_s=O.dt, seconds=time.time() - t0)
-    return sample
-
-
 SAMPLE_SCENE = "sample.yade.gz"
 
 
@@ -837,10 +617,10 @@ def make_sample(p: SamplePreset, seed, out_dir, geometry=None, progress=True):
     """Build a sample in a fresh scene and write out_dir/{sample.yade.gz, sample.json,
     summary.json, sieve.csv, gradation.png}. Returns the summary dict."""
     from yade import O
-    from . import shearbox as sb, plots
+    from . import preparation, shearbox as sb, plots
     O.reset()
     box = sb.build_box(geometry or sb.BoxGeometry())
-    sample = build_sample(box, p, seed=seed, progress=progress)
+    sample = preparation.build_sample(box, p, seed=seed, progress=progress)
     rows = sieve_rows(sample, p.curve)
     summary = dict(sample.summary)
     summary["sieve_mm_generated_target_percent"] = rows

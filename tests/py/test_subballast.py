@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from yade import O
 
-from yade_geogrid import clumps, gradation, materials, shearbox as sb, subballast as sbl
+from yade_geogrid import clumps, gradation, materials, preparation, shearbox as sb, subballast as sbl
 
 
 def one_clump(shape=2, k=None, size=0.02, seed=3, centre=(0.1, 0.2, 0.3)):
@@ -136,7 +136,7 @@ def test_same_seed_gives_the_same_sample():
     def positions(seed):
         O.reset()
         box = sb.build_box(SMALL_BOX)
-        s = sbl.build_sample(box, SMALL, seed=seed, progress=False, stop_after="place")
+        s = preparation.build_sample(box, SMALL, seed=seed, progress=False, stop_after=preparation.place_grains)
         return np.array([tuple(O.bodies[i].state.pos) for i in s.clump_ids]), s.sizes_m
     a, sa = positions(5)
     b, sb_ = positions(5)
@@ -176,7 +176,8 @@ def test_grains_are_placed_clear_of_an_installed_grid():
     servo = sb.normal_stress_servo(box, 1e3)
     O.engines = sb.engines(box, servo)
     inst = grids.install_in_box(box, "BG1", params=materials.GEOGRID)
-    s = sbl.build_sample(box, SMALL, seed=3, progress=False, stop_after="place", grid=inst)
+    s = preparation.build_sample(box, SMALL, seed=3, progress=False, stop_after=preparation.place_grains,
+                                 grid=inst)
     z0, z1 = inst.slab_m
     for cid in s.clump_ids:
         for m in O.bodies[cid].shape.members.keys():
@@ -233,7 +234,7 @@ def test_quick_sample_of_seed_4_is_placed(capsys):
     # made before further blocks were drawn); the grain is reported
     O.reset()
     box = sb.build_box()
-    s = sbl.build_sample(box, sbl.preset("quick"), seed=4, stop_after="place")
+    s = preparation.build_sample(box, sbl.preset("quick"), seed=4, stop_after=preparation.place_grains)
     assert "needed 2 x 200 tries" in capsys.readouterr().out
     g = box.geometry
     for cid in s.clump_ids:   # every sphere of every grain inside the box
