@@ -27,7 +27,7 @@ import time
 from dataclasses import dataclass, asdict, replace
 from typing import Optional
 
-from . import grids, preparation, records, sheets, subballast
+from . import grids, levers, preparation, records, sheets, subballast
 
 GRID_CHOICES = ("none",) + tuple(sorted(sheets.GRIDS))
 SNAPSHOT_STRAINS = records.SNAPSHOT_STRAINS
@@ -223,17 +223,17 @@ def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True
     from yade import O
     from . import bonds, shearbox as sb
     box = sb.load_scene(os.path.join(out_dir, "prepared.yade.gz"))
-    true_weight = subballast.small_grain_true_weight()   # a preparation's mass scaling
+    true_weight = levers.small_grain_true_weight()   # a preparation's mass scaling
     servo = sb.normal_stress_servo(box, normal_stress_Pa)
     if preset.contact_damping_ratio or preset.contact_damping_ratio_shear:   # before the engines: the time step sees it
-        subballast.set_contact_damping("grains", preset.contact_damping_ratio, preset.contact_damping_ratio_shear)
+        levers.set_contact_damping("grains", preset.contact_damping_ratio, preset.contact_damping_ratio_shear)
     O.engines = sb.engines(box, servo, damping=preset.damping)
     if true_weight is not None:
         bonds.insert_before_integrator(true_weight)
     if state["grid_ids"]:   # the preparation's grid mass scale and weight, and the bonded sheet's time step
         grids.scale_grid_mass(state["grid_ids"], state["sample"]["grid_mass_scale"])
         grids.refresh_timestep(state["grid_ids"])
-    levers = apply_levers(servo, state, normal_stress_Pa, preset, progress)
+    applied = apply_levers(servo, state, normal_stress_Pa, preset, progress)
     t_c, last = time.time(), [0.0]
 
     def show(it, stress, ub):
@@ -246,8 +246,8 @@ def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True
     sb.servo_for_packed_sample(servo)
     sb.consolidate(box, servo, unbalanced_force=lambda: subballast.unbalanced_force_ratio(state["clump_ids"]),
                    progress=show)
-    levers["timestep_s"] = O.dt   # the time stepper's, once it has adapted over the consolidation
-    state["levers"] = levers
+    applied["timestep_s"] = O.dt   # the time stepper's, once it has adapted over the consolidation
+    state["levers"] = applied
     return box, servo
 
 
@@ -265,7 +265,7 @@ def apply_levers(servo, state, normal_stress_Pa, preset, progress=True):
                contact_damping_ratio_shear=preset.contact_damping_ratio_shear,
                small_grain_mass_scaling=preset.small_grain_mass_scaling)
     f0, f1 = state["sample"]["stiffness_factor"], subballast.contact_stiffness_factor(preset, normal_stress_Pa)
-    out["stiffness_factor"] = subballast.rescale_stiffness(
+    out["stiffness_factor"] = levers.rescale_stiffness(
         f0, f1, preset.restore_steps,
         (lambda f: print(f"  stiffness x{f:.4g}: step {O.iter}  plate {servo.measuredStress / 1e3:.2f} kPa  dt {O.dt:.2e} s",
                          flush=True)) if progress else None)
@@ -277,10 +277,10 @@ def apply_levers(servo, state, normal_stress_Pa, preset, progress=True):
         out.update({k: sample[k] for k in ("mass_scaled_grains", "mass_scaled_share_of_mass", "max_mass_scale")})
     elif preset.small_grain_mass_scaling:
         sizes = state.get("sizes_m") or subballast.sieve_sizes_from_scene(state["clump_ids"])
-        out.update(subballast.scale_small_grain_masses(state["clump_ids"], sizes, d50,
+        out.update(levers.scale_small_grain_masses(state["clump_ids"], sizes, d50,
                                                        gravity=bonds.labelled("newton").gravity))
     elif sample.get("small_grain_mass_scaling"):
-        out["mass_scaling_undone_grains"] = subballast.unscale_small_grain_masses()
+        out["mass_scaling_undone_grains"] = levers.unscale_small_grain_masses()
     if state["grid_ids"] and state["sample"].get("grid_mass_scale", 1.0) > 1.0:
         out.update(grids.cap_grid_mass(state["grid_ids"]))
     return out

@@ -28,7 +28,7 @@ import time
 
 import numpy as np
 
-from . import preparation, subballast
+from . import packing, preparation
 
 
 def rss_bytes():
@@ -65,8 +65,8 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.04, timed_steps=300, shear_v
         raise ValueError(f"sub_box_m = {sub_box_m} is invalid: a fifth of it ({cut} mm) must exceed the curve's "
                          f"d_min {p.curve.d_min_mm} mm")
     full = sb.BoxGeometry()
-    shapes = subballast.grain_shapes(p.spheres_per_clump)
-    grains = subballast.draw_sample(p, full.length_m * full.width_m * full.height_m, shapes,
+    shapes = packing.grain_shapes(p.spheres_per_clump)
+    grains = packing.draw_sample(p, full.length_m * full.width_m * full.height_m, shapes,
                                     np.random.default_rng(seed))
     n_clumps = len(grains)
     counts = np.array([len(shapes[g.shape].radii) for g in grains])

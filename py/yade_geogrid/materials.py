@@ -9,6 +9,8 @@ from dataclasses import dataclass, asdict
 
 from yade.wrapper import ParallelBondMat
 
+G = 9.81   # gravitational acceleration [m/s^2]
+
 
 @dataclass(frozen=True)
 class LinearBondParameters:

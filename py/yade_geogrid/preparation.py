@@ -25,10 +25,11 @@ from typing import Optional
 import numpy as np
 
 from . import materials
-from .subballast import (G, TARGET_UNIT_WEIGHT_KN_M3, Sample, SamplePreset, check_calm, contact_stiffness_factor,
-                         create_clumps, draw_sample, grain_shapes, kinetic_energy, place, rescale_stiffness,
-                         scale_contact_stiffness, scale_small_grain_masses, set_grain_friction,
-                         unbalanced_force_ratio, unit_weight)
+from .levers import rescale_stiffness, scale_contact_stiffness, scale_small_grain_masses, set_grain_friction
+from .materials import G
+from .packing import draw_sample, grain_shapes, place
+from .subballast import (TARGET_UNIT_WEIGHT_KN_M3, Sample, SamplePreset, check_calm, contact_stiffness_factor,
+                         create_clumps, kinetic_energy, unbalanced_force_ratio, unit_weight)
 
 
 @dataclass

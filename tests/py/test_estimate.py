@@ -4,7 +4,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from yade_geogrid import estimate, shearbox as sb, subballast as sbl
+from yade_geogrid import estimate, packing, shearbox as sb
 
 from test_subballast import SMALL
 
@@ -20,8 +20,8 @@ def reports():
 
 def test_full_box_counts_are_those_of_the_generator(reports):
     full = sb.BoxGeometry()
-    shapes = sbl.grain_shapes(PRESET.spheres_per_clump)
-    grains = sbl.draw_sample(PRESET, full.length_m * full.width_m * full.height_m, shapes, np.random.default_rng(4))
+    shapes = packing.grain_shapes(PRESET.spheres_per_clump)
+    grains = packing.draw_sample(PRESET, full.length_m * full.width_m * full.height_m, shapes, np.random.default_rng(4))
     for r in reports.values():
         assert r["n_clumps"] == len(grains) and r["n_spheres"] == PRESET.spheres_per_clump * len(grains)
         big = [g for g in grains if g.size_m > 6e-3]

@@ -11,7 +11,7 @@ import pytest
 from yade import O, utils
 from yade.wrapper import TrueWeight
 
-from yade_geogrid import bonds, campaign, materials, shearbox as sb, subballast as sbl
+from yade_geogrid import bonds, campaign, levers, materials, shearbox as sb, subballast as sbl
 
 from test_subballast import SMALL, SMALL_BOX
 
@@ -107,14 +107,14 @@ def test_true_weight_keeps_a_scaled_grain_at_its_true_weight():
                                    utils.sphere((4e-3, 0, 5e-3), 5e-3, material=mat)])
     O.engines = bonds.engines(damping=0.7, gravity=(0, 0, -9.81))
     true_mass = O.bodies[c].state.mass
-    info = sbl.scale_small_grain_masses([c], [0.005], 0.010)
+    info = levers.scale_small_grain_masses([c], [0.005], 0.010)
     assert info["mass_scaled_grains"] == 1 and info["max_mass_scale"] == pytest.approx(8.0)
     assert O.bodies[c].state.mass == pytest.approx(8 * true_mass)
     O.dt = 1e-5
     O.run(20000, True)
     fz = O.forces.f(0)[2]
     assert -fz == pytest.approx(true_mass * 9.81, rel=1e-3)   # at rest: the box carries m_true g
-    assert sbl.true_masses() == pytest.approx({c: true_mass})
+    assert levers.true_masses() == pytest.approx({c: true_mass})
     O.bodies.erase(0)   # free fall, undamped
     bonds.labelled("newton").damping = 0.0
     v0 = O.bodies[c].state.vel[2]
@@ -122,7 +122,7 @@ def test_true_weight_keeps_a_scaled_grain_at_its_true_weight():
     a = (O.bodies[c].state.vel[2] - v0) / (100 * O.dt)
     assert a == pytest.approx(-9.81 / 8, rel=1e-6)
     with pytest.raises(RuntimeError, match="scaled already"):
-        sbl.scale_small_grain_masses([c], [0.005], 0.010)
+        levers.scale_small_grain_masses([c], [0.005], 0.010)
 
 
 def test_stiffness_number_factor_and_bad_levers():
@@ -190,7 +190,7 @@ def test_a_presets_levers_act_in_its_preparation_and_a_case_can_undo_its_mass_sc
     assert sample["stiffness_factor"] * p.params.kn_N_m / 2 == pytest.approx(KAPPA * p.compaction_stress_Pa * d50,
                                                                             rel=1e-12)
     sb.load_scene(str(tmp_path / "keep" / "prepared.yade.gz"))
-    tw = sbl.small_grain_true_weight()
+    tw = levers.small_grain_true_weight()
     assert tw is not None and len(tw.ids) == sample["mass_scaled_grains"]
     with open(str(tmp_path / "keep" / "state.json")) as fh:
         state = json.load(fh)

@@ -98,14 +98,14 @@ def test_linear_part_adds_when_overlapping():
 
 
 def test_scaling_the_contact_stiffness_keeps_the_bond_part():
-    # subballast.scale_contact_stiffness (sample preparation's soft contacts) scales the
+    # levers.scale_contact_stiffness (sample preparation's soft contacts) scales the
     # linear part of every contact and every material, never the bond's. 1e-12 relative:
     # a few roundings of the stiffnesses (~1e-16 each), against a bond part of ~2 % of kn
     # whose scaling too would change the scaled kn by ~5 %.
-    from yade_geogrid import subballast
+    from yade_geogrid import levers
     a, b, i = bonded_pair()
     kn_bond, ks_bond = P.pb_kn_Pa_m * A, P.pb_ks_Pa_m * A
-    subballast.scale_contact_stiffness(0.25)
+    levers.scale_contact_stiffness(0.25)
     assert i.phys.linearKn == pytest.approx(0.25 * P.kn_N_m / 2, rel=1e-12)
     assert i.phys.kn == pytest.approx(0.25 * P.kn_N_m / 2 + kn_bond, rel=1e-12)
     assert i.phys.ks == pytest.approx(0.25 * P.ks_N_m / 2 + ks_bond, rel=1e-12)

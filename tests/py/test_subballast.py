@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 from yade import O
 
-from yade_geogrid import clumps, gradation, materials, preparation, shearbox as sb, subballast as sbl
+from yade_geogrid import clumps, gradation, materials, packing, preparation, shearbox as sb, subballast as sbl
 
 
 def one_clump(shape=2, k=None, size=0.02, seed=3, centre=(0.1, 0.2, 0.3)):
-    shapes = sbl.grain_shapes(k)
+    shapes = packing.grain_shapes(k)
     mat = O.materials.append(materials.make_material(materials.SUBBALLAST))
     rng = np.random.default_rng(seed)
-    rot = sbl._random_rotation(rng)
-    g = sbl.Grain(shape, size)
+    rot = packing._random_rotation(rng)
+    g = packing.Grain(shape, size)
     cids, members = sbl.create_clumps([g], shapes, [(np.array(centre), rot)], 1.0, O.materials[mat], materials.SUBBALLAST)
     return cids[0], members[0], shapes[shape], rot
 
@@ -188,7 +188,7 @@ def test_grains_are_placed_clear_of_an_installed_grid():
 def _spheres(radii_m):
     """Grains whose bounding sphere has the given radii [m] (place() reads those alone)."""
     from types import SimpleNamespace
-    return [sbl.Grain(shape=0, size_m=r) for r in radii_m], [SimpleNamespace(bounding_radius=1.0)]
+    return [packing.Grain(shape=0, size_m=r) for r in radii_m], [SimpleNamespace(bounding_radius=1.0)]
 
 
 def _check_clear(grains, out, lo, hi):
@@ -205,16 +205,16 @@ def test_placement_draws_more_candidates_only_where_a_block_finds_no_room():
     # a loose cloud (solid fraction 0.07): every grain finds room in its first block, and the
     # cloud is the one a single block gives, draw for draw
     grains, shapes = _spheres([0.04] * 250)
-    one = sbl.place(grains, shapes, lo, hi, 1.0, np.random.default_rng(7), max_blocks=1, progress=False)
-    many = sbl.place(grains, shapes, lo, hi, 1.0, np.random.default_rng(7), max_blocks=50, progress=False)
+    one = packing.place(grains, shapes, lo, hi, 1.0, np.random.default_rng(7), max_blocks=1, progress=False)
+    many = packing.place(grains, shapes, lo, hi, 1.0, np.random.default_rng(7), max_blocks=50, progress=False)
     assert all(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(one, many))
     _check_clear(grains, many, lo, hi)
     # one candidate per block, 400 grains (solid fraction 0.11): a single try misses before
     # the last grain, more blocks find room for every one
     grains, shapes = _spheres([0.04] * 400)
     with pytest.raises(RuntimeError, match=r"after 1 x 1 tries"):
-        sbl.place(grains, shapes, lo, hi, 1.0, np.random.default_rng(7), tries=1, max_blocks=1, progress=False)
-    out = sbl.place(grains, shapes, lo, hi, 1.0, np.random.default_rng(7), tries=1, max_blocks=200, progress=False)
+        packing.place(grains, shapes, lo, hi, 1.0, np.random.default_rng(7), tries=1, max_blocks=1, progress=False)
+    out = packing.place(grains, shapes, lo, hi, 1.0, np.random.default_rng(7), tries=1, max_blocks=200, progress=False)
     _check_clear(grains, out, lo, hi)
 
 
@@ -223,10 +223,10 @@ def test_placement_that_cannot_succeed_names_what_to_change():
     # at most 0.57 apart, so the second never fits
     grains, shapes = _spheres([0.3, 0.3])
     with pytest.raises(RuntimeError, match=r"after 3 x 20 tries.*start_scale or fill_solid_fraction"):
-        sbl.place(grains, shapes, (0, 0, 0), (1, 1, 0.6), 1.0, np.random.default_rng(1), tries=20, max_blocks=3,
+        packing.place(grains, shapes, (0, 0, 0), (1, 1, 0.6), 1.0, np.random.default_rng(1), tries=20, max_blocks=3,
                   progress=False)
     with pytest.raises(ValueError, match="tries = 0"):
-        sbl.place(grains, shapes, (0, 0, 0), (1, 1, 1), 1.0, np.random.default_rng(1), tries=0)
+        packing.place(grains, shapes, (0, 0, 0), (1, 1, 1), 1.0, np.random.default_rng(1), tries=0)
 
 
 def test_quick_sample_of_seed_4_is_placed(capsys):
