@@ -20,13 +20,13 @@ import numpy as np
 from yade import O
 
 from yade_geogrid import shearbox as sb
+from yade_geogrid.run_folder import RunFolder
 
 CLASSES = ("coarse-coarse", "coarse-fine", "fine-fine")
 
 
 def contact_classes(run_dir):
-    with open(os.path.join(run_dir, "state.json")) as fh:
-        state = json.load(fh)
+    state = RunFolder(run_dir).read_state()
     sb.load_scene(os.path.join(run_dir, "checkpoint.yade.gz"))
     d50 = state["d50_m"]
     fine = {c: d < d50 for c, d in zip(state["clump_ids"], state["sizes_m"])}

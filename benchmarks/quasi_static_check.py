@@ -33,6 +33,7 @@ import numpy as np
 # the package's record statistics (numpy only), from this checkout
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "py"))
 from yade_geogrid import records  # noqa: E402
+from yade_geogrid.run_folder import RunFolder  # noqa: E402
 
 LIMITS = {"mean_stress_ratio_2_10": 0.03, "normal_strain_at_10": 0.03, "mean_grain_contacts": 0.10}
 LABELS = {"mean_stress_ratio_2_10": "mean tau/sigma_n over eps_s 2-10 %", "normal_strain_at_10": "eps_n at eps_s = 10 %",
@@ -50,8 +51,7 @@ def run_figures(d, upto=records.EPS_N_AT):
             raise FileNotFoundError(f"{os.path.join(d, f)} not found: expected a shear run's output directory")
     rows = records.read_csv(os.path.join(d, "results.csv"))
     figs = records.shear_figures(rows, upto)
-    with open(os.path.join(d, "state.json")) as fh:
-        state = json.load(fh)
+    state = RunFolder(d).read_state()
     es = np.array([r["shear_strain"] for r in rows])
     it = np.array([r["iteration"] for r in rows])
     within = es <= upto + records.STRAIN_TOLERANCE   # the steps and seconds to the shear compared (seconds: in proportion to the steps)

@@ -11,7 +11,6 @@ The moving half is sheared at the run's own velocity with the campaign's servo s
 the shear (shearbox.shear_engines); the recorders' Python callbacks are left out. Prints ms
 per step, the interactions and contacts, and the moving half's position after each block.
 """
-import json
 import os
 import sys
 import time
@@ -19,16 +18,16 @@ import time
 from yade import O
 from yade.wrapper import PyRunner
 
-from yade_geogrid import campaign, shearbox as sb
+from yade_geogrid import direct_shear, shearbox as sb
+from yade_geogrid.run_folder import RunFolder
 
 run_dir = sys.argv[1]
 blocks = int(sys.argv[2]) if len(sys.argv) > 2 else 40
 steps = int(sys.argv[3]) if len(sys.argv) > 3 else 1000
 blocks_after = int(sys.argv[4]) if len(sys.argv) > 4 else 8
-with open(os.path.join(run_dir, "state.json")) as fh:
-    state = json.load(fh)
-case = campaign.ShearCase(**state["case"])
-velocity = campaign.shear_velocity(case, state["density_kg_m3"])
+state = RunFolder(run_dir).read_state()
+case = direct_shear.ShearCase(**state["case"])
+velocity = direct_shear.shear_velocity(case, state["density_kg_m3"])
 box = sb.load_scene(os.path.join(run_dir, "checkpoint.yade.gz"))
 
 

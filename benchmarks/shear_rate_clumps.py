@@ -17,7 +17,7 @@ here = os.path.dirname(os.path.abspath(sys.argv[0]))   # (under yade -x, __file_
 sys.path.insert(0, os.path.join(here, "..", "tests", "py"))
 from test_subballast import SMALL, SMALL_BOX  # noqa: E402  (the tests' 60 mm box)
 
-from yade_geogrid import campaign, shearbox as sb  # noqa: E402
+from yade_geogrid import direct_shear, shearbox as sb  # noqa: E402
 
 distance_mm = float(sys.argv[1]) if len(sys.argv) > 1 else 1.5
 seeds = [int(s) for s in sys.argv[2].split(",")] if len(sys.argv) > 2 else [2, 3, 4]
@@ -30,10 +30,10 @@ means = {}
 for v in velocities:
     for seed in seeds:
         run_dir = os.path.join(out, f"s{seed}_v{v}")
-        case = campaign.ShearCase(grid="none", normal_stress_Pa=6.7e3, seed=seed, distance_m=distance_mm * 1e-3,
+        case = direct_shear.ShearCase(grid="none", normal_stress_Pa=6.7e3, seed=seed, distance_m=distance_mm * 1e-3,
                                   velocity_m_s=v, checkpoint_mm=1.0)
         t = time.time()
-        campaign.run_shear(case, run_dir, preset=SMALL, geometry=SMALL_BOX, progress=False)
+        direct_shear.run_shear(case, run_dir, preset=SMALL, geometry=SMALL_BOX, progress=False)
         rows = sb.read_record(os.path.join(run_dir, "results.csv"))[1:]
         cells = "  ".join(f"{r['shear_displacement_mm']:.1f} mm: {r['stress_ratio']:.3f} (rise "
                           f"{-r['plate_displacement_mm']:.3f} mm, sigma_n {r['normal_stress_kPa']:.2f} kPa)"

@@ -9,13 +9,13 @@ Run:  scripts/yade -j1 -n -x benchmarks/shear_rate_quick.py DIR [distance_mm] [v
 integral_steps: the servo's integral part during the shear (shearbox.shear's integral_steps,
 NormalStressServo.integralSteps; 400 by default, as the campaign).
 """
-import json
 import os
 import sys
 import tempfile
 import time
 
-from yade_geogrid import campaign, shearbox as sb, subballast
+from yade_geogrid import direct_shear, shearbox as sb, subballast
+from yade_geogrid.run_folder import RunFolder
 
 if len(sys.argv) < 2:
     sys.exit("usage: benchmarks/shear_rate_quick.py DIR [distance_mm] [velocities] [sigma_n_Pa]: "
@@ -28,14 +28,13 @@ integral_steps = float(sys.argv[5]) if len(sys.argv) > 5 else 400
 if not (distance_mm > 0 and all(v > 0 for v in velocities) and sigma_n > 0 and integral_steps >= 0):
     sys.exit(f"shear_rate_quick.py: distance {distance_mm} mm, velocities {velocities} m/s, sigma_n {sigma_n} Pa, "
              f"integral_steps {integral_steps}: expected distance, velocities and sigma_n > 0, integral_steps >= 0")
-with open(os.path.join(src, "state.json")) as fh:
-    state = json.load(fh)
+state = RunFolder(src).read_state()
 p = subballast.preset(state["case"]["preset"])
 out = tempfile.mkdtemp(prefix="shear_rate_quick_")
 print(f"rate series on {src}: {distance_mm} mm at {velocities} m/s, {sigma_n / 1e3:g} kPa, shear damping "
       f"{p.shear_damping}, servo integral over {integral_steps:g} steps; records in {out}", flush=True)
 for v in velocities:
-    box, servo = campaign.consolidate_prepared(src, state, sigma_n, p, progress=False)
+    box, servo = direct_shear.consolidate_prepared(src, state, sigma_n, p, progress=False)
     path = os.path.join(out, f"v{v:g}.csv")
     rec = sb.ShearRecorder(box=box, servo=servo, path=path, target_stress_Pa=sigma_n, every_m=0.25e-3)
     rec(force=True)

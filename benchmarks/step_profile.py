@@ -32,6 +32,7 @@ from statistics import median
 here = os.path.dirname(os.path.abspath(sys.argv[0]))   # under `yade -x`, __file__ is yade's own
 sys.path.insert(0, here)
 from throughput import machine, run_case  # noqa: E402
+from yade_geogrid.run_folder import RunFolder  # noqa: E402
 
 STACKS = {"yade": dict(stack="yade"), "package-isc": dict(stack="package", collider="yade"),
           "package": dict(stack="package")}
@@ -61,8 +62,7 @@ def main():
     results = []
     for d in a.sample:
         name = os.path.basename(os.path.normpath(d))
-        with open(os.path.join(d, "state.json")) as fh:
-            state = json.load(fh)
+        state = RunFolder(d).read_state()
         stacks = [s for s in STACKS if not (s == "yade" and state["grid_ids"])]
         scene = os.path.join(a.out, f"consolidated_{name}.yade.gz")
         for t in threads:

@@ -41,6 +41,7 @@ from statistics import median
 import sys
 
 from yade_geogrid import machine
+from yade_geogrid.run_folder import RunFolder
 
 here = os.path.dirname(os.path.abspath(sys.argv[0]))   # under `yade -x`, __file__ is yade's own
 root = os.path.dirname(here)
@@ -112,8 +113,7 @@ def main():
     env = yade_env()
     src = env["YADE_SOURCE_DIR"]
     os.makedirs(a.out, exist_ok=True)
-    with open(os.path.join(a.sample, "state.json")) as fh:
-        state = json.load(fh)
+    state = RunFolder(a.sample).read_state()
     # A run interrupted and started again with the same --out goes on: cases already in its
     # throughput.json (same case, stack, round, size, threads, steps and blocks) are kept.
     path = os.path.join(a.out, "throughput.json")

@@ -19,6 +19,7 @@ import types
 from yade import O
 
 from yade_geogrid.estimate import rss_bytes
+from yade_geogrid.run_folder import RunFolder
 
 
 def run_yade_example(path, stop_before=None, argv=()):
@@ -243,24 +244,23 @@ def main(case, args):
         info["source"] = ("YADE examples/DEM2020Benchmark/Case2_rotating_drum_openmp.py, unchanged up to its run loop; "
                           "drum and particle files generated (drum_inputs)")
     elif case == "consolidate":
-        from yade_geogrid import campaign, shearbox as sb, subballast
-        with open(os.path.join(args["sample"], "state.json")) as fh:
-            state = json.load(fh)
-        box, servo = campaign.consolidate_prepared(args["sample"], state, 6.7e3, subballast.preset(state["case"]["preset"]),
+        from yade_geogrid import direct_shear, shearbox as sb, subballast
+        state = RunFolder(args["sample"]).read_state()
+        box, servo = direct_shear.consolidate_prepared(args["sample"], state, 6.7e3, subballast.preset(state["case"]["preset"]),
                                                    progress=False)
         sb.save_scene(box, args["out"])
         print("RESULT " + json.dumps(dict(case=case, iter=O.iter, dt=O.dt)), flush=True)
         os._exit(0)
     elif case == "shear-quick":
-        from yade_geogrid import campaign, shearbox as sb, subballast
+        from yade_geogrid import direct_shear, shearbox as sb, subballast
         with open(os.path.join(args["sample"], "state.json")) as fh:
             preset = subballast.preset(json.load(fh)["case"]["preset"])
         box = sb.load_scene(args["scene"])
         servo = sb.find_servo()
         v = sb.quasi_static_velocity(args["density_kg_m3"], servo.targetStress, preset.shear_inertial_number)
-        # the engines of the campaign's shear (campaign.run_shear -> shearbox.shear)
+        # the engines of the campaign's shear (direct_shear.run_shear -> shearbox.shear)
         sb.shear_engines(servo, v, damping=preset.shear_damping)
-        campaign.add_fabric_recorder(box, os.path.join(tempfile.mkdtemp(), "fabric.csv"), v)
+        direct_shear.add_fabric_recorder(box, os.path.join(tempfile.mkdtemp(), "fabric.csv"), v)
         sb.set_shear_velocity(box, v)
         if args["stack"] == "yade":
             O.interactions.clear()   # YADE's stack starts from the positions alone (no bonds: unreinforced samples)

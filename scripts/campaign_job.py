@@ -12,12 +12,12 @@ utils.readParamsFromTable(grid="TG3", normalStress=6700.0, friction=None, seed=1
                           contactDamping=None, massScaling=None, samples=None, out="", noTableOk=False)
 from yade.params import table  # noqa: E402
 
-from yade_geogrid import campaign  # noqa: E402
+from yade_geogrid import campaign, direct_shear  # noqa: E402
 
 if not table.out:
     raise ValueError("the table line has no `out` directory")
 case = campaign.case_from_table_params(table)
-summary = campaign.run_shear(case, table.out, samples_dir=table.samples)
+summary = direct_shear.run_shear(case, table.out, samples_dir=table.samples)
 print({k: summary[k] for k in ("peak_stress_ratio", "shear_strain_at_peak", "normal_strain_at_10pct", "seconds")})
 sys.stdout.flush()
 os._exit(0 if summary else 1)

@@ -115,11 +115,11 @@ def _samples_dir(a):
 
 
 def cmd_shear(a):
-    from . import campaign
-    case = campaign.ShearCase(grid=a.grid, normal_stress_Pa=a.normal_stress, preset=a.preset, seed=a.seed,
+    from . import direct_shear
+    case = direct_shear.ShearCase(grid=a.grid, normal_stress_Pa=a.normal_stress, preset=a.preset, seed=a.seed,
                               friction=a.friction, distance_m=a.distance / 1e3, velocity_m_s=a.velocity,
                               **_test_settings(a))
-    summary = campaign.run_shear(case, _out_dir(a.out), samples_dir=_samples_dir(a))
+    summary = direct_shear.run_shear(case, _out_dir(a.out), samples_dir=_samples_dir(a))
     print(json.dumps({k: summary[k] for k in ("peak_stress_ratio", "shear_strain_at_peak", "normal_strain_at_10pct",
                                               "max_inertial_number", "n_clumps", "n_grid_spheres", "seconds")}, indent=1))
     return 0
@@ -136,11 +136,13 @@ def _source_dir():
 def cmd_campaign(a):
     import subprocess
     from . import campaign
-    cases = campaign.paper_cases(a.preset, a.seeds, **_test_settings(a))
+    groups = a.cases.split(",") if a.cases else None
+    cases = campaign.paper_cases(a.preset, a.seeds, groups=groups, **_test_settings(a))
     out = _out_dir(os.path.abspath(a.out))
     table = os.path.join(out, "campaign.table")
     samples = _samples_dir(a)
-    todo = campaign.write_table(cases, out, table, samples_dir=os.path.abspath(samples) if samples else None)
+    store = os.path.abspath(samples) if samples else None   # the jobs run elsewhere: an absolute path
+    todo = campaign.write_table(cases, out, table, samples_dir=store)
     print(f"campaign: {len(cases)} runs ({len(cases) // a.seeds} cases x {a.seeds} seeds), {len(cases) - len(todo)} "
           f"already done; table {table}", flush=True)
     if todo and not a.table_only:
@@ -153,7 +155,7 @@ def cmd_campaign(a):
         t0 = time.time()
         rc = subprocess.call(cmd)
         print(f"campaign: yade-batch exited with {rc} after {time.time() - t0:.0f} s", flush=True)
-        todo = campaign.write_table(cases, out, table)
+        todo = campaign.write_table(cases, out, table, samples_dir=store)
         if todo:
             print(f"campaign: {len(todo)} runs unfinished (see {out}/logs); the same command resumes them",
                   file=sys.stderr)
@@ -275,6 +277,8 @@ def parser():
     c.add_argument("--jobs", type=_positive_int, default=2, help="runs at a time (default 2)")
     c.add_argument("--job-threads", type=_positive_int, default=1, help="OpenMP threads per run (default 1)")
     c.add_argument("--table-only", action="store_true", help="write DIR/campaign.table and stop (e.g. for a cluster)")
+    c.add_argument("--cases", default=None,
+                   help="comma-separated case names to run, e.g. none_6.7kPa,BG1_6.7kPa (default: all of the paper's)")
     _add_test_settings(c)
     c.add_argument("--out", required=True, help="output directory: one subdirectory per run")
     c.set_defaults(fn=cmd_campaign)

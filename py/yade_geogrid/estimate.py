@@ -49,9 +49,9 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.04, timed_steps=300, shear_v
     preset's inertial number at normal_stress_Pa [Pa], default a shear case's (6.7 kPa)."""
     import dataclasses
     from yade import O
-    from . import campaign, shearbox as sb
+    from . import direct_shear, shearbox as sb
     if normal_stress_Pa is None:
-        normal_stress_Pa = campaign.ShearCase.normal_stress_Pa
+        normal_stress_Pa = direct_shear.ShearCase.normal_stress_Pa
     if not normal_stress_Pa > 0:
         raise ValueError(f"normal_stress_Pa = {normal_stress_Pa} is invalid: expected a compressive stress > 0 Pa")
     if shear_velocity_m_s is not None and not shear_velocity_m_s > 0:

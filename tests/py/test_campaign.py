@@ -6,11 +6,12 @@ import os
 
 import pytest
 
-from yade_geogrid import campaign, report, shearbox as sb
+from yade_geogrid import campaign, direct_shear, report, shearbox as sb
+from yade_geogrid.run_folder import RunFolder
 
 from test_subballast import SMALL, SMALL_BOX
 
-CASE = campaign.ShearCase(grid="TG3", normal_stress_Pa=6.7e3, preset="quick", seed=2, distance_m=0.003,
+CASE = direct_shear.ShearCase(grid="TG3", normal_stress_Pa=6.7e3, preset="quick", seed=2, distance_m=0.003,
                           velocity_m_s=0.2, checkpoint_mm=1.0, servo_integral_steps=100)
 
 
@@ -18,10 +19,9 @@ CASE = campaign.ShearCase(grid="TG3", normal_stress_Pa=6.7e3, preset="quick", se
 def tiny_run(tmp_path_factory):
     root = str(tmp_path_factory.mktemp("campaign"))
     out = os.path.join(root, "TG3_6.7kPa_s2")      # a campaign run's directory name: <group>_s<seed>
-    first = campaign.run_shear(CASE, out, preset=SMALL, geometry=SMALL_BOX, progress=False, stop_after_m=0.001)
-    with open(os.path.join(out, "state.json")) as fh:
-        interrupted = json.load(fh)
-    summary = campaign.run_shear(CASE, out, preset=SMALL, geometry=SMALL_BOX, progress=False)
+    first = direct_shear.run_shear(CASE, out, preset=SMALL, geometry=SMALL_BOX, progress=False, stop_after_m=0.001)
+    interrupted = RunFolder(out).read_state()
+    summary = direct_shear.run_shear(CASE, out, preset=SMALL, geometry=SMALL_BOX, progress=False)
     return root, out, first, interrupted, summary
 
 
@@ -150,7 +150,7 @@ def test_report_from_the_csvs(tiny_run):
 def test_another_case_in_the_same_directory_is_refused(tiny_run):
     out = tiny_run[1]
     with pytest.raises(ValueError, match="another case"):
-        campaign.run_shear(campaign.ShearCase(grid="none", distance_m=0.002), out, preset=SMALL, geometry=SMALL_BOX,
+        direct_shear.run_shear(direct_shear.ShearCase(grid="none", distance_m=0.002), out, preset=SMALL, geometry=SMALL_BOX,
                            progress=False)
 
 
@@ -161,14 +161,13 @@ def test_the_servo_integral_window_reaches_the_shear_and_old_runs_read_as_the_de
     assert servo.integralSteps == CASE.servo_integral_steps == 100
     # a state saved before the field existed is read with its default (400), so it is not
     # taken for this case's run (100): refused before any step
-    with open(os.path.join(out, "state.json")) as fh:
-        state = json.load(fh)
+    state = RunFolder(out).read_state()
     del state["case"]["servo_integral_steps"]
     old = tmp_path / "old"
     old.mkdir()
     (old / "state.json").write_text(json.dumps(state))
     with pytest.raises(ValueError, match="'servo_integral_steps': 400"):
-        campaign.run_shear(CASE, str(old), preset=SMALL, geometry=SMALL_BOX, progress=False)
+        direct_shear.run_shear(CASE, str(old), preset=SMALL, geometry=SMALL_BOX, progress=False)
 
 
 def test_a_resumed_checkpoint_records_its_fabric_where_it_is_resumed(tiny_run, tmp_path):
@@ -180,7 +179,7 @@ def test_a_resumed_checkpoint_records_its_fabric_where_it_is_resumed(tiny_run, t
     saved = [e for e in O.engines if getattr(e, "label", "") == "fabric"]
     assert len(saved) == 1 and os.path.dirname(os.path.abspath(saved[0].file)) == os.path.abspath(out)
     moved = str(tmp_path / "fabric.csv")
-    campaign.add_fabric_recorder(box, moved, 0.01)
+    direct_shear.add_fabric_recorder(box, moved, 0.01)
     fabric = [e for e in O.engines if getattr(e, "label", "") == "fabric"]
     assert len(fabric) == 1 and fabric[0].file == moved
     before = open(os.path.join(out, "fabric.csv")).read()
@@ -217,32 +216,37 @@ def test_paper_cases_and_their_batch_table(tmp_path):
         assert match and match[0].case == c and p.samples == store
     with pytest.raises(ValueError, match="seeds"):
         campaign.paper_cases("quick", 0)
+    four = campaign.paper_cases("interface", 2, groups=["none_6.7kPa", "BG1_6.7kPa", "BG2_6.7kPa", "TG3_6.7kPa"])
+    assert [c.name for c in four[:5]] == ["none_6.7kPa_s1", "BG1_6.7kPa_s1", "BG2_6.7kPa_s1", "TG3_6.7kPa_s1",
+                                          "none_6.7kPa_s2"] and len(four) == 8   # one seed of every case first
+    with pytest.raises(ValueError, match=r"case groups \['TG4_6.7kPa'\] are invalid: expected some of none_6.7kPa"):
+        campaign.paper_cases("quick", 1, groups=["TG4_6.7kPa"])
     with pytest.raises(ValueError, match="settings grid are not a campaign's"):
         campaign.paper_cases("quick", 1, grid="BG1")
 
 
 def test_shear_velocity_is_the_cases_or_the_presets_inertial_numbers():
-    assert campaign.shear_velocity(campaign.ShearCase(velocity_m_s=0.2), 2350.0) == 0.2
-    i = campaign.subballast.preset("quick").shear_inertial_number
-    v = campaign.shear_velocity(campaign.ShearCase(), 2350.0)
+    assert direct_shear.shear_velocity(direct_shear.ShearCase(velocity_m_s=0.2), 2350.0) == 0.2
+    i = direct_shear.subballast.preset("quick").shear_inertial_number
+    v = direct_shear.shear_velocity(direct_shear.ShearCase(), 2350.0)
     assert sb.inertial_number(v, 0.02, 2350.0, 6.7e3) == pytest.approx(i, rel=1e-12)   # any d50: band of 10 d50
-    assert campaign.shear_velocity(campaign.ShearCase(), 2350.0, preset=SMALL) == pytest.approx(
+    assert direct_shear.shear_velocity(direct_shear.ShearCase(), 2350.0, preset=SMALL) == pytest.approx(
         sb.quasi_static_velocity(2350.0, 6.7e3, SMALL.shear_inertial_number), rel=1e-12)
     # over a band capped at the sample's height: I of the velocity over that band is the preset's
-    v = campaign.shear_velocity(campaign.ShearCase(), 2350.0, d50_m=0.024, sample_height_m=0.186)
-    assert campaign.shear_band_m(0.024, 0.186) == 0.186 and campaign.shear_band_m(0.01, 0.186) == pytest.approx(0.1)
+    v = direct_shear.shear_velocity(direct_shear.ShearCase(), 2350.0, d50_m=0.024, sample_height_m=0.186)
+    assert direct_shear.shear_band_m(0.024, 0.186) == 0.186 and direct_shear.shear_band_m(0.01, 0.186) == pytest.approx(0.1)
     assert sb.inertial_number(v, 0.024, 2350.0, 6.7e3, band_thickness_d50=0.186 / 0.024) == pytest.approx(i, rel=1e-12)
     # a case's own inertial number
-    v = campaign.shear_velocity(campaign.ShearCase(inertial_number=4e-3), 2350.0)
+    v = direct_shear.shear_velocity(direct_shear.ShearCase(inertial_number=4e-3), 2350.0)
     assert sb.inertial_number(v, 0.02, 2350.0, 6.7e3) == pytest.approx(4e-3, rel=1e-12)
 
 
 def test_bad_cases_are_refused():
     with pytest.raises(ValueError, match="'BG9'"):
-        campaign.ShearCase(grid="BG9")
+        direct_shear.ShearCase(grid="BG9")
     with pytest.raises(ValueError, match="-6700"):
-        campaign.ShearCase(normal_stress_Pa=-6700)
+        direct_shear.ShearCase(normal_stress_Pa=-6700)
     with pytest.raises(ValueError, match="'huge'"):
-        campaign.ShearCase(preset="huge")
+        direct_shear.ShearCase(preset="huge")
     with pytest.raises(ValueError, match="servo_integral_steps = -25"):
-        campaign.ShearCase(servo_integral_steps=-25)
+        direct_shear.ShearCase(servo_integral_steps=-25)

@@ -99,13 +99,13 @@ def test_shear_refuses_a_tensile_normal_stress(tmp_path, capsys):
 
 
 def test_shear_passes_its_options_to_the_case(tmp_path, capsys, monkeypatch):
-    from yade_geogrid import campaign
+    from yade_geogrid import direct_shear
     seen = {}
 
     def record(case, out_dir, samples_dir=None):
         seen["case"], seen["samples"] = case, samples_dir
         raise RuntimeError("stopped before any step")
-    monkeypatch.setattr(campaign, "run_shear", record)
+    monkeypatch.setattr(direct_shear, "run_shear", record)
     cli.main(["shear", "--grid", "none", "--checkpoint-mm", "1.5", "--servo-integral-steps", "25",
               "--velocity", "0.01", "--out", str(tmp_path)])
     c = seen["case"]
@@ -126,9 +126,9 @@ def test_shear_passes_its_options_to_the_case(tmp_path, capsys, monkeypatch):
 
 def test_shear_defaults_are_the_cases_defaults(tmp_path):
     # the command line states its defaults in its help; they must be ShearCase's own
-    from yade_geogrid import campaign
+    from yade_geogrid import direct_shear
     a = cli.parser().parse_args(["shear", "--out", str(tmp_path)])
-    c = campaign.ShearCase()
+    c = direct_shear.ShearCase()
     assert (a.grid, a.normal_stress, a.preset, a.seed, a.friction, a.distance / 1e3, a.velocity,
             a.servo_integral_steps, a.checkpoint_mm) == (
         c.grid, c.normal_stress_Pa, c.preset, c.seed, c.friction, c.distance_m, c.velocity_m_s,
@@ -136,11 +136,11 @@ def test_shear_defaults_are_the_cases_defaults(tmp_path):
 
 
 def test_a_failed_run_is_reported_without_a_traceback(tmp_path, capsys, monkeypatch):
-    from yade_geogrid import campaign
+    from yade_geogrid import direct_shear
 
     def fail(*args, **kwargs):
         raise RuntimeError("sample did not consolidate within 10 steps")
-    monkeypatch.setattr(campaign, "run_shear", fail)
+    monkeypatch.setattr(direct_shear, "run_shear", fail)
     assert cli.main(["shear", "--grid", "none", "--out", str(tmp_path)]) == 1
     err = capsys.readouterr().err
     assert "failed: sample did not consolidate" in err and "Traceback" not in err

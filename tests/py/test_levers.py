@@ -11,12 +11,12 @@ import pytest
 from yade import O, utils
 from yade.wrapper import TrueWeight
 
-from yade_geogrid import bonds, campaign, levers, materials, shearbox as sb, subballast as sbl
+from yade_geogrid import bonds, direct_shear, levers, materials, shearbox as sb, subballast as sbl
 
 from test_subballast import SMALL, SMALL_BOX
 
 KAPPA = 2e4
-LEVERS = campaign.ShearCase(grid="none", normal_stress_Pa=6.7e3, preset="quick", seed=4, distance_m=0.002,
+LEVERS = direct_shear.ShearCase(grid="none", normal_stress_Pa=6.7e3, preset="quick", seed=4, distance_m=0.002,
                             velocity_m_s=0.2, checkpoint_mm=1.0, servo_integral_steps=100, stiffness_number=KAPPA,
                             mass_scaling=True, contact_damping_ratio=0.2)
 PLAIN = dataclasses.replace(LEVERS, stiffness_number=None, mass_scaling=None, contact_damping_ratio=None)
@@ -26,17 +26,17 @@ PLAIN = dataclasses.replace(LEVERS, stiffness_number=None, mass_scaling=None, co
 def runs(tmp_path_factory):
     root = str(tmp_path_factory.mktemp("levers"))
     store = os.path.join(root, "samples")
-    plain = campaign.run_shear(PLAIN, os.path.join(root, "plain"), preset=SMALL, geometry=SMALL_BOX, progress=False,
+    plain = direct_shear.run_shear(PLAIN, os.path.join(root, "plain"), preset=SMALL, geometry=SMALL_BOX, progress=False,
                                samples_dir=store)
     out = os.path.join(root, "levers")
-    first = campaign.run_shear(LEVERS, out, preset=SMALL, geometry=SMALL_BOX, progress=False, samples_dir=store,
+    first = direct_shear.run_shear(LEVERS, out, preset=SMALL, geometry=SMALL_BOX, progress=False, samples_dir=store,
                                stop_after_m=0.001)
     with open(os.path.join(out, "state.json")) as fh:
         state = json.load(fh)
     # what the checkpoint holds, as the resumed run loads it
     sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
     resumed = scene_levers(state)
-    summary = campaign.run_shear(LEVERS, out, preset=SMALL, geometry=SMALL_BOX, progress=False, samples_dir=store)
+    summary = direct_shear.run_shear(LEVERS, out, preset=SMALL, geometry=SMALL_BOX, progress=False, samples_dir=store)
     return root, store, plain, first, state, resumed, summary
 
 
@@ -51,7 +51,7 @@ def scene_levers(state):
 
 def test_tests_differing_in_levers_shear_the_same_prepared_sample(runs):
     root, store, plain, first, state, resumed, summary = runs
-    assert state["sample_from_store"] == os.path.join(store, campaign.sample_key(LEVERS, SMALL))
+    assert state["sample_from_store"] == os.path.join(store, direct_shear.sample_key(LEVERS, SMALL))
     with open(os.path.join(root, "plain", "prepared.yade.gz"), "rb") as a, \
             open(os.path.join(root, "levers", "prepared.yade.gz"), "rb") as b:
         assert a.read() == b.read()
@@ -135,9 +135,9 @@ def test_stiffness_number_factor_and_bad_levers():
     with pytest.raises(ValueError, match="contact_damping_ratio = 1.5"):
         dataclasses.replace(SMALL, contact_damping_ratio=1.5)
     with pytest.raises(ValueError, match="stiffness number = 0"):
-        campaign.ShearCase(stiffness_number=0.0)
+        direct_shear.ShearCase(stiffness_number=0.0)
     with pytest.raises(ValueError, match="inertial number = 2"):
-        campaign.ShearCase(inertial_number=2.0)
+        direct_shear.ShearCase(inertial_number=2.0)
 
 
 def test_a_mass_scaled_grid_weighs_its_true_weight():
@@ -166,7 +166,7 @@ def test_a_mass_scaled_grid_weighs_its_true_weight():
 def test_a_stiffness_number_stiffer_than_table_3_is_refused_before_any_step(tmp_path):
     case = dataclasses.replace(LEVERS, stiffness_number=1e9)
     with pytest.raises(ValueError, match=r"stiffness number 1000000000.0 at 6700.0 Pa asks for .* expected at most 1 x"):
-        campaign.run_shear(case, str(tmp_path / "run"), preset=SMALL, geometry=SMALL_BOX, progress=False)
+        direct_shear.run_shear(case, str(tmp_path / "run"), preset=SMALL, geometry=SMALL_BOX, progress=False)
     assert not os.path.exists(str(tmp_path / "run" / "prepared.yade.gz"))
 
 
@@ -179,9 +179,9 @@ def test_a_presets_levers_act_in_its_preparation_and_a_case_can_undo_its_mass_sc
     store = str(tmp_path / "samples")
     keep = dataclasses.replace(PLAIN, distance_m=0.001)
     off = dataclasses.replace(keep, mass_scaling=False)
-    assert campaign.sample_key(keep, p) == campaign.sample_key(off, p) == f"small_none_s4_k{KAPPA:g}_ms"
-    assert campaign.sample_key(keep, SMALL) == "small_none_s4"
-    kept = campaign.run_shear(keep, str(tmp_path / "keep"), preset=p, geometry=SMALL_BOX, progress=False,
+    assert direct_shear.sample_key(keep, p) == direct_shear.sample_key(off, p) == f"small_none_s4_k{KAPPA:g}_ms"
+    assert direct_shear.sample_key(keep, SMALL) == "small_none_s4"
+    kept = direct_shear.run_shear(keep, str(tmp_path / "keep"), preset=p, geometry=SMALL_BOX, progress=False,
                               samples_dir=store)
     sample = kept["sample"]
     assert sample["small_grain_mass_scaling"] and sample["mass_scaled_grains"] > 0
@@ -202,7 +202,7 @@ def test_a_presets_levers_act_in_its_preparation_and_a_case_can_undo_its_mass_sc
     sb.load_scene(str(tmp_path / "keep" / "checkpoint.yade.gz"))
     assert sum(1 for e in O.engines if isinstance(e, TrueWeight)) == 1
     assert all(O.bodies[c].state.mass > true[c] for c in true)
-    undone = campaign.run_shear(off, str(tmp_path / "off"), preset=p, geometry=SMALL_BOX, progress=False,
+    undone = direct_shear.run_shear(off, str(tmp_path / "off"), preset=p, geometry=SMALL_BOX, progress=False,
                                 samples_dir=store)
     assert undone["levers"]["mass_scaling_undone_grains"] == len(true) and not undone["levers"]["small_grain_mass_scaling"]
     sb.load_scene(str(tmp_path / "off" / "checkpoint.yade.gz"))
