@@ -43,6 +43,14 @@ def test_summary_keys_ranges_and_files(tiny_run):
     assert 0 < summary["peak_stress_ratio"] < math.inf
     rows = sb.read_record(os.path.join(out, "results.csv"))
     assert summary["shear_strain_at_peak"] in [r["shear_strain"] for r in rows]     # the peak is a recorded row
+    assert summary["peak_stress_ratio"] == max(r["stress_ratio"] for r in rows)     # ... and the column's maximum
+    assert len(rows) == 4 and all(r["iteration"] < q["iteration"] for r, q in zip(rows, rows[1:]))   # 0, 1, 2, 3 mm
+    from yade_geogrid import records
+    fabric = records.read_csv(os.path.join(out, "fabric.csv"))
+    eps = [r["shear_strain"] for r in fabric]
+    assert len(fabric) >= 4 and eps == sorted(eps) and eps[-1] <= 0.003 / SMALL_BOX.length_m + 1e-3
+    assert all(r["n_contacts"] > 0 and r["F11"] >= r["F22"] >= r["F33"] > 0 for r in fabric)
+    assert all(abs(r["F11"] + r["F22"] + r["F33"] - 1) < 1e-9 for r in fabric)     # a fabric tensor's trace is 1
     assert abs(summary["normal_strain_at_10pct"]) < 0.1
     assert summary["n_clumps"] > 100 and summary["n_grid_spheres"] > 100
     d50 = SMALL.curve.size_at(50) / 1e3
