@@ -119,8 +119,11 @@ def _prepare(case, out_dir, preset, geometry, progress):
         servo0.dead = True
         O.engines = sb.engines(box, servo0)
         inst = grids.install_in_box(box, case.grid)
-    sample = preparation.build_sample(box, preset, seed=case.seed, progress=progress, grid=inst)  # removes the guards
+    # removes the guards; resumes an interrupted preparation from its last stage saved in out_dir
+    sample = preparation.build_sample(box, preset, seed=case.seed, progress=progress, grid=inst, checkpoint_dir=out_dir)
+    box, inst = sample.box, sample.grid
     sb.save_scene(box, RunFolder(out_dir).prepared_scene)
+    preparation.clear_checkpoint(out_dir)
     return dict(n_clumps=len(sample.clump_ids), clump_ids=sample.clump_ids, sizes_m=sample.sizes_m,
                 n_spheres_grains=sample.n_spheres,
                 n_grid_spheres=len(inst.grid.ids) if inst else 0, grid_ids=inst.grid.ids if inst else [],

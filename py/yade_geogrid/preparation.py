@@ -16,8 +16,13 @@ stage's reasons):
 Each stage is a function of the Preparation it works on that returns its report, a small
 dataclass whose `summary()` gives the keys it adds to the sample's summary.
 build_sample(box, preset, stop_after=preparation.grow) stops after the stage named (tests,
-cost estimates).
+cost estimates). With checkpoint_dir, the scene and the reports are saved after every stage
+from the growth on (CHECKPOINT_SCENE, CHECKPOINT_STATE there), and a build_sample of the same
+preset, seed and grid given that directory goes on after the last stage saved: a preparation
+interrupted loses at most one stage.
 """
+import json
+import os
 import time
 from dataclasses import asdict, dataclass, field
 from typing import Optional
@@ -428,7 +433,76 @@ def summary_of(reports):
     return s
 
 
-def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop_after=None, grid=None):
+REPORTS = {place_grains: PlaceReport, grow: GrowthReport, compact: CompactionReport, remove_guards: GuardsReport,
+           restore_stiffness: RestoreReport, release_grid: ReleaseReport, friction_on: FrictionReport,
+           relax: RelaxReport}
+CHECKPOINT_SCENE = "preparation.yade.gz"
+CHECKPOINT_STATE = "preparation.json"
+
+
+def _identity(run: Preparation):
+    return dict(preset=run.preset.name, seed=run.seed, grid=None if run.grid is None else run.grid.grid.spec.name)
+
+
+def save_checkpoint(directory, run: Preparation, reports, stage):
+    """The scene after `stage` and what the later stages need (the sample, the grains'
+    material, the grid's installation, the reports, the time spent), the state written last."""
+    from . import shearbox as sb
+    os.makedirs(directory, exist_ok=True)
+    sb.save_scene(run.box, os.path.join(directory, CHECKPOINT_SCENE))
+    inst = run.grid
+    state = dict(_identity(run), done=stage.__name__, material=run.material, elapsed_s=time.time() - run.t0,
+                 reports={st.__name__: None if r is None else asdict(r) for st, r in reports.items()},
+                 sample=dict(clump_ids=run.sample.clump_ids, sizes_m=run.sample.sizes_m, shapes=run.sample.shapes,
+                             n_spheres=run.sample.n_spheres),
+                 installation=None if inst is None else dict(
+                     ids=inst.grid.ids, material=inst.grid.material, z_m=inst.grid.z_m, guards=inst.guards,
+                     secured=inst.secured, slab_m=list(inst.slab_m), n_bonds=inst.n_bonds))
+    path = os.path.join(directory, CHECKPOINT_STATE)
+    with open(path + ".tmp", "w") as fh:
+        json.dump(state, fh)
+    os.replace(path + ".tmp", path)
+
+
+def clear_checkpoint(directory):
+    """Remove a preparation's checkpoint (once its sample is saved)."""
+    for f in (CHECKPOINT_STATE, CHECKPOINT_SCENE, CHECKPOINT_SCENE + ".json"):
+        if os.path.exists(os.path.join(directory, f)):
+            os.remove(os.path.join(directory, f))
+
+
+def _resume(directory, run: Preparation):
+    """The stages' reports so far, with the checkpoint's scene loaded and `run` brought to
+    it; None when `directory` holds no checkpoint. ValueError for one of another preparation."""
+    from . import grids, sheets, shearbox as sb
+    path = os.path.join(directory, CHECKPOINT_STATE)
+    if not os.path.exists(path):
+        return None
+    with open(path) as fh:
+        state = json.load(fh)
+    mine = _identity(run)
+    theirs = {k: state.get(k) for k in mine}
+    if theirs != mine:
+        raise ValueError(f"{path} is the checkpoint of another preparation ({theirs}): expected {mine}; "
+                         "remove it or use another directory")
+    run.box = sb.load_scene(os.path.join(directory, CHECKPOINT_SCENE))
+    run.servo = sb.find_servo()
+    run.material = state["material"]
+    run.t0 = time.time() - state["elapsed_s"]
+    run.sample = Sample(run.preset.name, run.seed, **state["sample"])
+    if state["installation"] is not None:
+        i = state["installation"]
+        run.grid = grids.Installation(grids.GridBodies(sheets.grid(mine["grid"]), i["ids"], i["material"], i["z_m"]),
+                                      i["guards"], i["secured"], tuple(i["slab_m"]), i["n_bonds"])
+    by_name = {st.__name__: st for st in STAGES}
+    reports = {by_name[k]: None if v is None else REPORTS[by_name[k]](**v) for k, v in state["reports"].items()}
+    if run.progress:
+        print(f"preparation resumed after its stage {state['done']} from {directory}", flush=True)
+    return reports
+
+
+def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop_after=None, grid=None,
+                 checkpoint_dir=None):
     """Generate, compact and relax a sample in the box of the current scene, stage by stage
     (STAGES). Returns a Sample whose summary holds the figures of each stage
     (`sample.summary["seconds"]`: the whole preparation's).
@@ -437,16 +511,27 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
     guarded slab (the sample's mass is that of the box volume less the slab's); the grid is
     held still and the guard walls keep the slab clear during growth and compaction; then the
     guards are removed and the upper layer settles onto the grid under the compaction stress
-    (still soft), and the grid is released once Table 3's stiffness is back."""
+    (still soft), and the grid is released once Table 3's stiffness is back.
+    checkpoint_dir: where the scene is saved after every stage from the growth on, and from
+    whose last checkpoint a preparation of the same preset, seed and grid goes on (the scene
+    passed in is then replaced by the checkpoint's: the returned sample's `box` and `grid` are
+    the ones to use)."""
     if stop_after is not None and stop_after not in STAGES:
         raise ValueError(f"stop_after = {stop_after!r} is not a stage: expected one of "
                          f"{', '.join(st.__name__ for st in STAGES)}")
     run = Preparation(box, p, seed, progress=progress, library=library, grid=grid)
-    reports = {}
+    reports = (_resume(checkpoint_dir, run) if checkpoint_dir else None) or {}
     for stage in STAGES:
+        if stage in reports:
+            continue
         reports[stage] = stage(run)
         run.sample.summary = summary_of(reports)
+        run.sample.box, run.sample.grid = run.box, run.grid
+        if checkpoint_dir and stage is not place_grains and stage is not STAGES[-1]:
+            save_checkpoint(checkpoint_dir, run, reports, stage)
         if stage is stop_after:
             return run.sample
+    run.sample.summary = summary_of(reports)
+    run.sample.box, run.sample.grid = run.box, run.grid
     run.sample.summary["seconds"] = time.time() - run.t0
     return run.sample

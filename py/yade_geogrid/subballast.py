@@ -165,6 +165,8 @@ class Sample:
     shapes: list
     n_spheres: int
     summary: dict = field(default_factory=dict)
+    box: object = field(default=None, repr=False, compare=False)    # the ShearBox it is in (preparation)
+    grid: object = field(default=None, repr=False, compare=False)   # its grids.Installation, if any
 
 
 def check_calm(ids, stage, max_speed_m_s=20.0):

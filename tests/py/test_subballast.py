@@ -1,6 +1,7 @@
 """Clumps of the subballast library in YADE: exact mass properties, rigid free motion, and
 sample generation (sieve curve, unit weight, reproducibility) on a small box."""
 import dataclasses
+import os
 
 import numpy as np
 import pytest
@@ -241,3 +242,38 @@ def test_quick_sample_of_seed_4_is_placed(capsys):
         for m in O.bodies[cid].shape.members.keys():
             p, r = O.bodies[m].state.pos, O.bodies[m].shape.radius
             assert all(r - 1e-12 <= p[k] <= hi - r + 1e-12 for k, hi in enumerate((g.length_m, g.width_m, g.height_m)))
+
+
+def test_an_interrupted_preparation_goes_on_from_its_last_stage(tmp_path):
+    from yade_geogrid import grids
+
+    def fresh_box():
+        O.reset()
+        box = sb.build_box(SMALL_BOX)
+        servo = sb.normal_stress_servo(box, SMALL.compaction_stress_Pa)
+        servo.dead = True
+        O.engines = sb.engines(box, servo)
+        return box, grids.install_in_box(box, "BG1", params=materials.GEOGRID)
+    ckpt = str(tmp_path)
+    box, inst = fresh_box()
+    part = preparation.build_sample(box, SMALL, seed=3, progress=False, grid=inst, checkpoint_dir=ckpt,
+                                    stop_after=preparation.remove_guards)      # as if stopped there
+    stopped_at, before = O.iter, dict(part.summary)
+    assert part.grid.guards == [] and "relax_steps" not in before
+    box, inst = fresh_box()                   # a new process: the grid and its guards built anew
+    assert inst.guards
+    whole = preparation.build_sample(box, SMALL, seed=3, progress=False, grid=inst, checkpoint_dir=ckpt)
+    # it went on from the checkpoint's scene (the guards gone), not from the fresh one
+    assert whole.grid.guards == [] and all(O.bodies[g] is None for g in inst.guards)
+    assert O.iter > stopped_at and whole.summary["relax_steps"] > 0
+    for k in ("place_seconds", "growth_steps", "compaction_steps", "guards_removed_settled", "compacted_porosity"):
+        assert whole.summary[k] == before[k], k
+    assert whole.summary["restore_steps"] > 0 and whole.summary["grid_mass_scale"] >= 1
+    assert whole.summary["seconds"] >= before["place_seconds"]
+    assert whole.clump_ids == part.clump_ids
+    # a checkpoint is only taken up by the same preparation
+    box, inst = fresh_box()
+    with pytest.raises(ValueError, match="checkpoint of another preparation .*'seed': 3.*expected .*'seed': 4"):
+        preparation.build_sample(box, SMALL, seed=4, progress=False, grid=inst, checkpoint_dir=ckpt)
+    preparation.clear_checkpoint(ckpt)
+    assert not os.listdir(ckpt)
