@@ -9,54 +9,30 @@ import shutil
 from dataclasses import dataclass
 
 
+def _named(name):
+    """A RunFolder property: the path of the run's file `name`."""
+    return property(lambda self: os.path.join(self.path, name), doc=f"the run's {name}")
+
+
 @dataclass(frozen=True)
 class RunFolder:
     """The files of one shear test (direct_shear.run_shear writes them; records and report
     read them)."""
     path: str
 
+    results_csv = _named("results.csv")
+    fabric_csv = _named("fabric.csv")
+    polar_csv = _named("polar.csv")
+    summary_json = _named("summary.json")
+    state_json = _named("state.json")
+    prepared_scene = _named("prepared.yade.gz")
+    checkpoint_scene = _named("checkpoint.yade.gz")
+    grid_reference = _named("grid_reference.npz")
+    shear_png = _named("shear.png")
+    fabric_png = _named("fabric.png")
+
     def file(self, name):
         return os.path.join(self.path, name)
-
-    @property
-    def results_csv(self):
-        return self.file("results.csv")
-
-    @property
-    def fabric_csv(self):
-        return self.file("fabric.csv")
-
-    @property
-    def polar_csv(self):
-        return self.file("polar.csv")
-
-    @property
-    def summary_json(self):
-        return self.file("summary.json")
-
-    @property
-    def state_json(self):
-        return self.file("state.json")
-
-    @property
-    def prepared_scene(self):
-        return self.file("prepared.yade.gz")
-
-    @property
-    def checkpoint_scene(self):
-        return self.file("checkpoint.yade.gz")
-
-    @property
-    def grid_reference(self):
-        return self.file("grid_reference.npz")
-
-    @property
-    def shear_png(self):
-        return self.file("shear.png")
-
-    @property
-    def fabric_png(self):
-        return self.file("fabric.png")
 
     def force_profile_csv(self, pct):
         return self.file(f"force_profile_{pct}.csv")
