@@ -7,12 +7,10 @@ import sys
 
 from yade import utils
 
-utils.readParamsFromTable(grid="TG3", normalStress=6700.0, friction=None, seed=1, preset="quick", distance=0.030,
-                          servoIntegralSteps=400.0, checkpointMm=5.0, inertialNumber=None, stiffnessNumber=None,
-                          contactDamping=None, massScaling=None, samples=None, out="", noTableOk=False)
-from yade.params import table  # noqa: E402
+from yade_geogrid import campaign, direct_shear
 
-from yade_geogrid import campaign, direct_shear  # noqa: E402
+utils.readParamsFromTable(noTableOk=False, **campaign.table_defaults())
+from yade.params import table  # noqa: E402
 
 if not table.out:
     raise ValueError("the table line has no `out` directory")

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 from . import subballast
 from .direct_shear import ShearCase
+from .run_folder import RunFolder
 
 
 @dataclass(frozen=True)
@@ -23,11 +24,10 @@ class CampaignCase:
 def paper_cases(preset="quick", seeds=3, groups=None, **settings):
     """The paper's cases, each with seeds 1..seeds: unreinforced and with BG1, BG2 and TG3 at
     6.7 kPa; unreinforced at 20.5 and 45 kPa; the friction study at 35 kPa (mu = 0.5, 0.7,
-    0.85, 1.0). Every
-    case runs with the same preset (Tables 2 and 3, the grid calibration) and the same
-    `settings`: ShearCase fields of the test's settings (TABLE_SETTINGS: the levers, the
-    servo's integral part, the checkpoint interval). groups: the names of the cases to keep
-    (e.g. ["none_6.7kPa", "TG3_6.7kPa"]; None: all)."""
+    0.85, 1.0). Every case runs with the same preset (Tables 2 and 3, the grid calibration)
+    and the same `settings`: ShearCase fields of the test's settings (TABLE_SETTINGS: the
+    levers, the servo's integral part, the checkpoint interval). groups: the names of the
+    cases to keep (e.g. ["none_6.7kPa", "TG3_6.7kPa"]; None: all)."""
     if not (isinstance(seeds, int) and seeds >= 1):
         raise ValueError(f"seeds = {seeds!r} is invalid: expected an integer >= 1")
     unknown = sorted(set(settings) - set(TABLE_SETTINGS.values()))
@@ -68,7 +68,7 @@ def write_table(cases, out_dir, path, samples_dir=None):
     rows = []
     for c in cases:
         d = os.path.join(out_dir, c.name)
-        if os.path.exists(os.path.join(d, "summary.json")):
+        if os.path.exists(RunFolder(d).summary_json):
             continue
         k = c.case
         rows.append([c.name, repr(k.grid), repr(k.normal_stress_Pa), repr(k.friction), repr(k.seed), repr(k.preset),
@@ -83,6 +83,15 @@ def write_table(cases, out_dir, path, samples_dir=None):
             fh.write(" ".join(r) + "\n")
     os.replace(path + ".tmp", path)
     return rows
+
+
+def table_defaults():
+    """Every table column's value for a job run without a table line (yade.utils.
+    readParamsFromTable's keywords): ShearCase's defaults."""
+    d = ShearCase()
+    return dict(grid=d.grid, normalStress=d.normal_stress_Pa, friction=d.friction, seed=d.seed, preset=d.preset,
+                distance=d.distance_m, **{col: getattr(d, f) for col, f in TABLE_SETTINGS.items()}, samples=None,
+                out="")
 
 
 def case_from_table_params(p):

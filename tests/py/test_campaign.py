@@ -214,14 +214,12 @@ def test_paper_cases_and_their_batch_table(tmp_path):
     assert len(rows) == 29                           # the finished run is left out
     from yade import utils
     for line in (4, 12, 32):                         # two comment lines, the header, then 29 runs
-        utils.readParamsFromTable(tableFileLine=f"{table}:{line}", noTableOk=False, grid="", normalStress=0.0,
-                                  friction=None, seed=0, preset="", distance=0.0, servoIntegralSteps=0.0,
-                                  checkpointMm=0.0, inertialNumber=None, stiffnessNumber=None, contactDamping=None,
-                                  massScaling=None, samples=None, out="")
+        utils.readParamsFromTable(tableFileLine=f"{table}:{line}", noTableOk=False, **campaign.table_defaults())
         from yade.params import table as p
         c = campaign.case_from_table_params(p)
         match = [k for k in cases if k.name == os.path.basename(p.out)]
         assert match and match[0].case == c and p.samples == store
+    assert sorted(campaign.table_defaults()) == sorted(campaign.TABLE_COLUMNS[1:])   # a default for every column
     with pytest.raises(ValueError, match="seeds"):
         campaign.paper_cases("quick", 0)
     four = campaign.paper_cases("interface", 2, groups=["none_6.7kPa", "BG1_6.7kPa", "BG2_6.7kPa", "TG3_6.7kPa"])
