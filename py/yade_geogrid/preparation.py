@@ -522,16 +522,17 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
     run = Preparation(box, p, seed, progress=progress, library=library, grid=grid)
     reports = (_resume(checkpoint_dir, run) if checkpoint_dir else None) or {}
     for stage in STAGES:
-        if stage in reports:
+        if stage in reports:              # done before the checkpoint
+            if stage is stop_after:
+                break
             continue
         reports[stage] = stage(run)
-        run.sample.summary = summary_of(reports)
-        run.sample.box, run.sample.grid = run.box, run.grid
         if checkpoint_dir and stage is not place_grains and stage is not STAGES[-1]:
             save_checkpoint(checkpoint_dir, run, reports, stage)
         if stage is stop_after:
-            return run.sample
+            break
     run.sample.summary = summary_of(reports)
     run.sample.box, run.sample.grid = run.box, run.grid
-    run.sample.summary["seconds"] = time.time() - run.t0
+    if relax in reports:
+        run.sample.summary["seconds"] = time.time() - run.t0
     return run.sample
