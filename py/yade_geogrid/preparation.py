@@ -33,6 +33,7 @@ from . import materials
 from .levers import rescale_stiffness, scale_contact_stiffness, scale_small_grain_masses, set_grain_friction
 from .materials import G
 from .packing import draw_sample, grain_shapes, place
+from .run_folder import write_json
 from .subballast import (TARGET_UNIT_WEIGHT_KN_M3, Sample, SamplePreset, check_calm, contact_stiffness_factor,
                          create_clumps, kinetic_energy, unbalanced_force_ratio, unit_weight)
 
@@ -458,10 +459,7 @@ def save_checkpoint(directory, run: Preparation, reports, stage):
                  installation=None if inst is None else dict(
                      ids=inst.grid.ids, material=inst.grid.material, z_m=inst.grid.z_m, guards=inst.guards,
                      secured=inst.secured, slab_m=list(inst.slab_m), n_bonds=inst.n_bonds))
-    path = os.path.join(directory, CHECKPOINT_STATE)
-    with open(path + ".tmp", "w") as fh:
-        json.dump(state, fh)
-    os.replace(path + ".tmp", path)
+    write_json(os.path.join(directory, CHECKPOINT_STATE), state)
 
 
 def clear_checkpoint(directory):

@@ -9,6 +9,20 @@ import shutil
 from dataclasses import dataclass
 
 
+def write_json(path, obj, **dump_options):
+    """Write obj as JSON to path atomically (a temporary file, then renamed): a reader never
+    sees half a file, and an interrupted write leaves the old one."""
+    with open(path + ".tmp", "w") as fh:
+        json.dump(obj, fh, **dump_options)
+    os.replace(path + ".tmp", path)
+
+
+def copy_file(src, dst):
+    """Copy src to dst atomically (a temporary copy, then renamed)."""
+    shutil.copyfile(src, dst + ".tmp")
+    os.replace(dst + ".tmp", dst)
+
+
 def _named(name):
     """A RunFolder property: the path of the run's file `name`."""
     return property(lambda self: os.path.join(self.path, name), doc=f"the run's {name}")
@@ -51,9 +65,7 @@ class RunFolder:
             return json.load(fh)
 
     def save_state(self, state):
-        with open(self.state_json + ".tmp", "w") as fh:
-            json.dump(state, fh, indent=1)
-        os.replace(self.state_json + ".tmp", self.state_json)
+        write_json(self.state_json, state, indent=1)
 
     def records(self):
         """The run's row-by-row records (results, fabric, polar)."""
@@ -97,8 +109,7 @@ class SampleStore:
         if not all(os.path.exists(os.path.join(d, f)) for f in PREPARED_FILES):
             return None
         for f in PREPARED_FILES[:2]:
-            shutil.copyfile(os.path.join(d, f), run.file(f + ".tmp"))
-            os.replace(run.file(f + ".tmp"), run.file(f))
+            copy_file(os.path.join(d, f), run.file(f))
         with open(os.path.join(d, PREPARED_FILES[2])) as fh:
             return json.load(fh)
 
@@ -108,8 +119,5 @@ class SampleStore:
         d = self.folder(key)
         os.makedirs(d, exist_ok=True)
         for f in PREPARED_FILES[:2]:
-            shutil.copyfile(run.file(f), os.path.join(d, f + ".tmp"))
-            os.replace(os.path.join(d, f + ".tmp"), os.path.join(d, f))
-        with open(os.path.join(d, PREPARED_FILES[2] + ".tmp"), "w") as fh:
-            json.dump(prepared, fh)
-        os.replace(os.path.join(d, PREPARED_FILES[2] + ".tmp"), os.path.join(d, PREPARED_FILES[2]))
+            copy_file(run.file(f), os.path.join(d, f))
+        write_json(os.path.join(d, PREPARED_FILES[2]), prepared)

@@ -36,6 +36,7 @@ from typing import Optional
 import numpy as np
 
 from . import grids, materials, sheets
+from .run_folder import write_json
 
 
 @dataclass(frozen=True)
@@ -239,8 +240,5 @@ def save_calibration(result, path):
             data = json.load(fh)
     data[result["grid"]] = {k: result[k] for k in ("pb_kn_Pa_m", "pb_ks_Pa_m", "tension_at_5pct_kN_per_m",
                                                    "target_kN_per_m", "tolerance", "setup")}
-    tmp = path + ".tmp"
-    with open(tmp, "w") as fh:
-        json.dump(data, fh, indent=1, sort_keys=True)
-    os.replace(tmp, path)
+    write_json(path, data, indent=1, sort_keys=True)
     return path
