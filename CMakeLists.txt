@@ -46,6 +46,9 @@ if(YADE_BUILD_DIR)
                         INSTALL_RPATH "${YADE_LIB_DIR}" BUILD_WITH_INSTALL_RPATH ON)
   # YADE loads every lib*.so under its library directory at start-up.
   install(TARGETS yade_geogrid LIBRARY DESTINATION "${YADE_LIB_DIR}/geogrid")
+  # The package is copied afresh, so that no module moved or deleted in the checkout lingers
+  # in YADE's library directory (which YADE puts first on sys.path).
+  install(CODE "file(REMOVE_RECURSE \"${YADE_LIB_DIR}/py/yade_geogrid\")")
   install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/py/yade_geogrid DESTINATION "${YADE_LIB_DIR}/py"
           PATTERN "__pycache__" EXCLUDE)
 

@@ -37,7 +37,8 @@ from yade.wrapper import (Bo1_Sphere_Aabb, CohFrictMat, ForceResetter, Ig2_Spher
                           Law2_ScGeom6D_CohFrictPhys_CohesionMoment,
                           Law2_ScGeom6D_ParallelBondPhys_ParallelBond, NewtonIntegrator)
 
-from yade_geogrid import machine, materials
+from yade_geogrid.analysis import machine
+from yade_geogrid.scene import materials
 
 side = int(sys.argv[1]) if len(sys.argv) > 1 else 100
 steps = int(sys.argv[2]) if len(sys.argv) > 2 else 300

@@ -19,8 +19,8 @@ import sys
 import numpy as np
 from yade import O
 
-from yade_geogrid import shearbox as sb
-from yade_geogrid.run_folder import RunFolder
+from yade_geogrid.procedures import shearbox as sb
+from yade_geogrid.analysis.run_folder import RunFolder
 
 CLASSES = ("coarse-coarse", "coarse-fine", "fine-fine")
 

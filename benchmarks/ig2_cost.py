@@ -15,7 +15,7 @@ import time
 from yade import O
 from yade.wrapper import Ig2_Box_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeomNoIncrement, InteractionLoop
 
-from yade_geogrid import shearbox as sb
+from yade_geogrid.procedures import shearbox as sb
 
 
 def use(cls):

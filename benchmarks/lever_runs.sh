@@ -60,7 +60,7 @@ run_one() {
 busy() {   # tests going: this invocation's, or any test writing under RUNS_DIR
   local mine theirs
   mine=$(jobs -rp | wc -l)
-  theirs=$(pgrep -fc -- "geogrid.py shear .*--out $runs/" || true)
+  theirs=$(pgrep -fc -- "runs/main.py shear .*--out $runs/" || true)
   echo $(( mine > theirs ? mine : theirs ))
 }
 two_at_a_time() {

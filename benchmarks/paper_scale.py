@@ -6,7 +6,7 @@ Run:  scripts/yade -j1 -n -x benchmarks/paper_scale.py [OUT] [spheres-per-clump,
       25-50 of every template, and the first 12 and 6 of each; budget 24 h)
 
 For each sphere count it runs estimate.paper_cost on the paper preset (the full box counted,
-a sub-volume built and timed at 1 thread; see yade_geogrid.estimate): spheres, memory, cost
+a sub-volume built and timed at 1 thread; see yade_geogrid.runs.estimate): spheres, memory, cost
 per step, time step and steps for 30 mm at the preset's inertial number, hence the hours
 of one test at 1 thread. OUT/paper_scale.json is written after every measurement and a run
 started again with the same OUT goes on where it stopped.
@@ -30,7 +30,9 @@ import os
 import sys
 from statistics import median
 
-from yade_geogrid import estimate, machine, subballast
+from yade_geogrid.analysis import machine
+from yade_geogrid.procedures import subballast
+from yade_geogrid.runs import estimate
 
 here = os.path.dirname(os.path.abspath(sys.argv[0]))   # under `yade -x`, __file__ is yade's own
 out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "results", "paper_scale")

@@ -32,8 +32,8 @@ import numpy as np
 
 # the package's record statistics (numpy only), from this checkout
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "py"))
-from yade_geogrid import records  # noqa: E402
-from yade_geogrid.run_folder import RunFolder  # noqa: E402
+from yade_geogrid.analysis import records  # noqa: E402
+from yade_geogrid.analysis.run_folder import RunFolder  # noqa: E402
 
 LIMITS = {"mean_stress_ratio_2_10": 0.03, "normal_strain_at_10": 0.03, "mean_grain_contacts": 0.10}
 LABELS = {"mean_stress_ratio_2_10": "mean tau/sigma_n over eps_s 2-10 %", "normal_strain_at_10": "eps_n at eps_s = 10 %",

@@ -20,7 +20,8 @@ import time
 
 from yade import O, utils
 
-from yade_geogrid import bonds, materials, micromechanics as mm
+from yade_geogrid.scene import bonds, materials
+from yade_geogrid.procedures import micromechanics as mm
 
 n_target = int(sys.argv[1]) if len(sys.argv) > 1 else 50000
 steps = int(sys.argv[2]) if len(sys.argv) > 2 else 3000

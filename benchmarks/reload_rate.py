@@ -18,8 +18,9 @@ import time
 from yade import O
 from yade.wrapper import PyRunner
 
-from yade_geogrid import direct_shear, shearbox as sb
-from yade_geogrid.run_folder import RunFolder
+from yade_geogrid.procedures import shearbox as sb
+from yade_geogrid.runs import direct_shear
+from yade_geogrid.analysis.run_folder import RunFolder
 
 run_dir = sys.argv[1]
 blocks = int(sys.argv[2]) if len(sys.argv) > 2 else 40

@@ -17,7 +17,8 @@ here = os.path.dirname(os.path.abspath(sys.argv[0]))   # (under yade -x, __file_
 sys.path.insert(0, os.path.join(here, "..", "tests", "py"))
 from test_subballast import SMALL, SMALL_BOX  # noqa: E402  (the tests' 60 mm box)
 
-from yade_geogrid import direct_shear, shearbox as sb  # noqa: E402
+from yade_geogrid.procedures import shearbox as sb  # noqa: E402
+from yade_geogrid.runs import direct_shear  # noqa: E402
 
 distance_mm = float(sys.argv[1]) if len(sys.argv) > 1 else 1.5
 seeds = [int(s) for s in sys.argv[2].split(",")] if len(sys.argv) > 2 else [2, 3, 4]

@@ -14,8 +14,9 @@ import sys
 import tempfile
 import time
 
-from yade_geogrid import direct_shear, shearbox as sb, subballast
-from yade_geogrid.run_folder import RunFolder
+from yade_geogrid.procedures import shearbox as sb, subballast
+from yade_geogrid.runs import direct_shear
+from yade_geogrid.analysis.run_folder import RunFolder
 
 if len(sys.argv) < 2:
     sys.exit("usage: benchmarks/shear_rate_quick.py DIR [distance_mm] [velocities] [sigma_n_Pa]: "

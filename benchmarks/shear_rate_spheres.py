@@ -11,7 +11,8 @@ import tempfile
 
 from yade import O
 
-from yade_geogrid import materials, shearbox as sb
+from yade_geogrid.scene import materials
+from yade_geogrid.procedures import shearbox as sb
 
 v = float(sys.argv[1]) if len(sys.argv) > 1 else 0.01
 params = materials.SUBBALLAST.replace(kn_N_m=1e7, ks_N_m=5e6, density_kg_m3=2350 * 100)

@@ -32,7 +32,7 @@ from statistics import median
 here = os.path.dirname(os.path.abspath(sys.argv[0]))   # under `yade -x`, __file__ is yade's own
 sys.path.insert(0, here)
 from throughput import machine, run_case  # noqa: E402
-from yade_geogrid.run_folder import RunFolder  # noqa: E402
+from yade_geogrid.analysis.run_folder import RunFolder  # noqa: E402
 
 STACKS = {"yade": dict(stack="yade"), "package-isc": dict(stack="package", collider="yade"),
           "package": dict(stack="package")}

@@ -40,8 +40,8 @@ import subprocess
 from statistics import median
 import sys
 
-from yade_geogrid import machine
-from yade_geogrid.run_folder import RunFolder
+from yade_geogrid.analysis import machine
+from yade_geogrid.analysis.run_folder import RunFolder
 
 here = os.path.dirname(os.path.abspath(sys.argv[0]))   # under `yade -x`, __file__ is yade's own
 root = os.path.dirname(here)

@@ -18,8 +18,8 @@ import types
 
 from yade import O
 
-from yade_geogrid.estimate import rss_bytes
-from yade_geogrid.run_folder import RunFolder
+from yade_geogrid.runs.estimate import rss_bytes
+from yade_geogrid.analysis.run_folder import RunFolder
 
 
 def run_yade_example(path, stop_before=None, argv=()):
@@ -97,12 +97,12 @@ def interaction_kinds():
     """Counts of the scene's interactions by kind: parallel bonds (intact), real contacts
     grain-grain, grain-grid, grid-grid (unbonded), with a wall (box) and other, and the
     potential ones (in the container, not real: boxes overlap, no contact)."""
-    from yade_geogrid import micromechanics as mm
+    from yade_geogrid.scene import masks
 
     def kind(b):
         if b.shape.__class__.__name__ == "Box":
             return "wall"
-        return "grid" if b.groupMask & mm.GRID_MASK else "grain"
+        return "grid" if b.groupMask & masks.GRID_MASK else "grain"
     n = dict(bond=0, grain_grain=0, grain_grid=0, grid_grid=0, wall=0, potential=0)
     for i in O.interactions.all(False):   # (iterating O.interactions gives the real ones only)
         if not i.isReal:
@@ -203,7 +203,8 @@ def hexa_scene(radius_m):
     contact from its first step whose number of spheres is set by radius_m, for the
     cost-per-step scaling."""
     from yade import pack
-    from yade_geogrid import materials, shearbox as sb, subballast
+    from yade_geogrid.scene import materials
+    from yade_geogrid.procedures import shearbox as sb, subballast
     g = sb.BoxGeometry()
     f = subballast.preset("quick").stiffness_factor
     params = materials.SUBBALLAST.replace(kn_N_m=materials.SUBBALLAST.kn_N_m * f, ks_N_m=materials.SUBBALLAST.ks_N_m * f)
@@ -244,7 +245,8 @@ def main(case, args):
         info["source"] = ("YADE examples/DEM2020Benchmark/Case2_rotating_drum_openmp.py, unchanged up to its run loop; "
                           "drum and particle files generated (drum_inputs)")
     elif case == "consolidate":
-        from yade_geogrid import direct_shear, shearbox as sb, subballast
+        from yade_geogrid.procedures import shearbox as sb, subballast
+        from yade_geogrid.runs import direct_shear
         state = RunFolder(args["sample"]).read_state()
         box, servo = direct_shear.consolidate_prepared(args["sample"], state, 6.7e3, subballast.preset(state["case"]["preset"]),
                                                    progress=False)
@@ -252,7 +254,8 @@ def main(case, args):
         print("RESULT " + json.dumps(dict(case=case, iter=O.iter, dt=O.dt)), flush=True)
         os._exit(0)
     elif case == "shear-quick":
-        from yade_geogrid import direct_shear, shearbox as sb, subballast
+        from yade_geogrid.procedures import shearbox as sb, subballast
+        from yade_geogrid.runs import direct_shear
         with open(os.path.join(args["sample"], "state.json")) as fh:
             preset = subballast.preset(json.load(fh)["case"]["preset"])
         box = sb.load_scene(args["scene"])
@@ -292,7 +295,7 @@ def main(case, args):
         sys.path.insert(0, here)
         from omp_probe import Probe
         probe = Probe()
-    from yade_geogrid import bonds
+    from yade_geogrid.scene import bonds
     newton = bonds.engines_of("NewtonIntegrator")[0]
     deltas0 = {d[0]: d[1] for d in newton.timingDeltas.data}
     perf = PerfProfile() if args.get("perf") else None

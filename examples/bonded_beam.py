@@ -4,7 +4,7 @@ Run:  scripts/yade -n -x examples/bonded_beam.py
 A chain of 11 geogrid spheres (radius 1 mm, Table 2 bond parameters) joined by 10 parallel
 bonds, clamped at one end, loaded at the other so that the deflection is 0.5 % of the length.
 """
-from yade_geogrid import beam
+from yade_geogrid.procedures import beam
 
 
 def show(step, w):

@@ -14,7 +14,9 @@ import time
 
 from yade import O
 
-from yade_geogrid import materials, plots, shearbox as sb
+from yade_geogrid.analysis import plots
+from yade_geogrid.scene import materials
+from yade_geogrid.procedures import shearbox as sb
 
 out = sys.argv[1] if len(sys.argv) > 1 else os.path.join("out", "spheres-20kPa")
 os.makedirs(out, exist_ok=True)

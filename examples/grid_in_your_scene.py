@@ -24,7 +24,9 @@ import numpy as np
 
 from yade import O, utils
 
-from yade_geogrid import bonds, grids, materials, sheets
+from yade_geogrid.geometry import sheets
+from yade_geogrid.scene import bonds, materials
+from yade_geogrid.procedures import grids
 
 name = sys.argv[1] if len(sys.argv) > 1 else "BG1"
 spec = sheets.grid(name)                  # ValueError naming the grid if it is unknown

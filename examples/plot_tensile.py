@@ -9,7 +9,8 @@ import sys
 
 import numpy as np
 
-from yade_geogrid import plots, sheets
+from yade_geogrid.geometry import sheets
+from yade_geogrid.analysis import plots
 
 out, dirs = sys.argv[1], sys.argv[2:]
 curves = []

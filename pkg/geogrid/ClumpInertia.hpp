@@ -1,7 +1,7 @@
 // Exact mass properties for clumps of overlapping spheres: YADE's Clump::updateProperties
 // either sums the members (double counting overlaps) or integrates on a coarse grid; this
 // helper sets the clump's centre of mass, principal frame, mass and principal inertia to
-// values computed elsewhere (yade_geogrid.clumps integrates the union of spheres) and
+// values computed elsewhere (yade_geogrid.geometry.clumps integrates the union of spheres) and
 // re-expresses the members' local positions and orientations in that frame.
 #pragma once
 

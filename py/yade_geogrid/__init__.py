@@ -1,28 +1,25 @@
 """yade-geogrid: DEM of geogrid-reinforced granular layers in YADE.
 
-The C++ plugin (loaded by YADE at start-up) provides ParallelBondMat, ParallelBondPhys,
-Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys and
-Law2_ScGeom6D_ParallelBondPhys_ParallelBond. This package holds the Python side:
+The C++ plugin (loaded by YADE at start-up) provides the parallel-bond law
+(ParallelBondMat, ParallelBondPhys, Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys,
+Law2_ScGeom6D_ParallelBondPhys_ParallelBond), NormalStressServo, the fabric, polar and
+force recorders, VerletInsertionSortCollider, TrueWeight and ClumpInertia. This package
+is the Python side, in layers; a module imports only from its own layer or those above it
+in this list:
 
-- ``materials``: the micromechanical parameters of the reproduced study (Tables 2 and 3);
-- ``bonds``: engines and helpers to build and bond sphere assemblies;
-- ``beam``: bonded-sphere cantilever and its discrete Euler-Bernoulli solution;
-- ``shearbox``: the split direct shear box, its servo-controlled plate and the shear record;
-- ``micromechanics``: fabric and polar-histogram recorders, stress in a measurement
-  sphere, contact-force profile, geogrid strain field;
-- ``clumps``: grain shapes as clumps of overlapping spheres and the exact mass properties
-  of a union of spheres; ``gradation``: the grading curve and mass-based size draws;
-- ``subballast``: sample generation, compaction and relaxation in the box;
-- ``estimate``: memory and cost of a full-size sample from a measured sub-volume;
-  ``machine``: the processor a benchmark ran on, for its report;
-- ``grids``: the BG1, BG2 and TG3 geogrid sheets as bonded spheres and their installation
-  in the box; ``tensile``: their DEM tensile test and bond-stiffness calibration;
-- ``masks``: the bodies' groupMask bits; ``records``: a shear record's figures (peak,
-  windowed mean, dilation at 10 %) and the snapshots' readers, numpy only;
-  ``plots``: figures (PNG) from the CSV records; ``cli``: the command line (scripts/geogrid).
-
-The plugin also provides NormalStressServo (the constant-normal-stress plate servo),
-FabricTensorRecorder, PolarHistogramRecorder and ClumpInertia.
+- ``geometry`` (numpy, scipy; no YADE): the grading curve, grain shapes as clumps of
+  spheres, the sample's sizes and placement, the grids' sheets of spheres;
+- ``analysis`` (numpy, matplotlib; no YADE): a run's folder and state, its records and
+  their statistics, the figures and the campaign's report;
+- ``scene`` (YADE): materials (Tables 2 and 3), group masks, engine lists and bonding,
+  the quasi-static levers;
+- ``procedures`` (YADE): the shear box, the sample and its preparation, the grids in a
+  scene and their tensile test, the micromechanical recorders, the bonded beam;
+- ``runs`` (YADE): one direct shear test, the campaign, the command line.
 """
+import os
 
 __version__ = "0.1.0"
+
+DATA_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data")
+"""The package's data: the grain-shape library and the saved bond-stiffness calibration."""

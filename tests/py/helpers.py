@@ -2,7 +2,8 @@
 import math
 
 from yade import O, utils
-from yade_geogrid import bonds, materials, shearbox
+from yade_geogrid.scene import bonds, materials
+from yade_geogrid.procedures import shearbox
 
 
 def two_spheres(r1=1e-3, r2=1e-3, gap=0.0, params=materials.GEOGRID, dt_factor=0.1):

@@ -1,7 +1,7 @@
 """Cantilever of bonded spheres against the discrete Euler-Bernoulli solution."""
 import pytest
 
-from yade_geogrid import beam
+from yade_geogrid.procedures import beam
 
 
 def test_discrete_solution_tends_to_continuum_beam():

@@ -6,8 +6,11 @@ import os
 
 import pytest
 
-from yade_geogrid import campaign, direct_shear, report, shearbox as sb
-from yade_geogrid.run_folder import RunFolder
+from yade_geogrid.analysis import records, report
+from yade_geogrid.scene import masks
+from yade_geogrid.procedures import shearbox as sb
+from yade_geogrid.runs import campaign, direct_shear
+from yade_geogrid.analysis.run_folder import RunFolder
 
 from test_subballast import SMALL, SMALL_BOX
 
@@ -45,7 +48,7 @@ def test_summary_keys_ranges_and_files(tiny_run):
     assert summary["shear_strain_at_peak"] in [r["shear_strain"] for r in rows]     # the peak is a recorded row
     assert summary["peak_stress_ratio"] == max(r["stress_ratio"] for r in rows)     # ... and the column's maximum
     assert len(rows) == 4 and all(r["iteration"] < q["iteration"] for r, q in zip(rows, rows[1:]))   # 0, 1, 2, 3 mm
-    from yade_geogrid import records
+    from yade_geogrid.analysis import records
     fabric = records.read_csv(os.path.join(out, "fabric.csv"))
     eps = [r["shear_strain"] for r in fabric]
     assert len(fabric) >= 4 and eps == sorted(eps) and eps[-1] <= 0.003 / SMALL_BOX.length_m + 1e-3
@@ -71,7 +74,7 @@ def test_summary_keys_ranges_and_files(tiny_run):
         assert os.path.getsize(os.path.join(out, f)) > 0, f
     assert rows[0]["normal_stress_kPa"] == pytest.approx(6.7, rel=0.02)    # consolidated before shearing
     # consolidated with the preparation's damping, sheared (and checkpointed) with the shear's
-    from yade_geogrid import bonds
+    from yade_geogrid.scene import bonds
     sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
     assert SMALL.shear_damping != SMALL.damping
     assert bonds.labelled("newton").damping == summary["shear_damping"] == SMALL.shear_damping
@@ -80,9 +83,8 @@ def test_summary_keys_ranges_and_files(tiny_run):
 def test_summary_micromechanics_at_the_snapshots(tiny_run):
     # 3 mm of the 60 mm box: the snapshots at eps_s = 0 and 5 %, not the one at 10 %
     root, out, first, interrupted, summary = tiny_run
-    from yade_geogrid import micromechanics as mm
     assert sorted(summary["force_principal_direction_deg"]) == ["0", "5"]
-    snaps = mm.read_polar(os.path.join(out, "polar.csv"))
+    snaps = records.read_polar(os.path.join(out, "polar.csv"))
     assert summary["force_principal_direction_deg"]["5"] == snaps[1]["force_principal_direction_deg"]
     assert all(-90 <= t <= 180 for t in summary["force_principal_direction_deg"].values())
     layers = summary["layer_mean_contact_force_N"]
@@ -95,7 +97,7 @@ def test_summary_micromechanics_at_the_snapshots(tiny_run):
     box = sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
     zc, top = box.geometry.shear_plane_z_m, box.plate_bottom_z()
     spheres = {b.id for b in O.bodies if b.shape.__class__.__name__ == "Sphere"}
-    grid = {b.id for b in O.bodies if b.groupMask & mm.GRID_MASK}
+    grid = {b.id for b in O.bodies if b.groupMask & masks.GRID_MASK}
 
     def counted(i):
         return (i.isReal and i.id1 in spheres and i.id2 in spheres and i.phys.normalForce.norm() > 0
@@ -107,7 +109,7 @@ def test_summary_micromechanics_at_the_snapshots(tiny_run):
         assert f and layers["5"][name] == pytest.approx(sum(f) / len(f), rel=1e-9), name
     strains = summary["grid_strain_pct"]
     assert sorted(strains) == ["5"]
-    b = mm.BondStrains.read_csv(os.path.join(out, "grid_strain_5.csv"))
+    b = records.BondStrains.read_csv(os.path.join(out, "grid_strain_5.csv"))
     assert strains["5"]["max"] == pytest.approx(100 * b.strain.max()) and strains["5"]["max"] >= strains["5"]["mean"]
 
 
@@ -115,12 +117,11 @@ def test_paraview_files_of_the_first_snapshot(tiny_run):
     out, summary = tiny_run[1], tiny_run[4]
     import numpy as np
     import vtk_legacy
-    from yade_geogrid import micromechanics as mm
     grains = vtk_legacy.read(os.path.join(out, "paraview_0_grains.vtk"))
     assert len(grains["POINTS"]) == summary["n_spheres"] - summary["n_grid_spheres"]
     grid = vtk_legacy.read(os.path.join(out, "paraview_0_grid.vtk"))
     assert len(grid["POINTS"]) == summary["n_grid_spheres"]
-    strains = mm.BondStrains.read_csv(os.path.join(out, "grid_strain_0.csv"))
+    strains = records.BondStrains.read_csv(os.path.join(out, "grid_strain_0.csv"))
     assert len(grid["LINES"]) == len(strains.strain) > 0
     assert np.allclose(grid["cell"]["axial_strain"], strains.strain, rtol=1e-6, atol=1e-12)
     walls = vtk_legacy.read(os.path.join(out, "paraview_0_walls.vtk"))

@@ -5,9 +5,9 @@ import subprocess
 
 import pytest
 
-from yade_geogrid import materials
+from yade_geogrid.scene import materials
 
-from yade_geogrid import cli
+from yade_geogrid.runs import cli
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 GEOGRID = os.path.join(HERE, "..", "..", "scripts", "geogrid")
@@ -99,7 +99,7 @@ def test_shear_refuses_a_tensile_normal_stress(tmp_path, capsys):
 
 
 def test_shear_passes_its_options_to_the_case(tmp_path, capsys, monkeypatch):
-    from yade_geogrid import direct_shear
+    from yade_geogrid.runs import direct_shear
     seen = {}
 
     def record(case, out_dir, samples_dir=None):
@@ -126,7 +126,7 @@ def test_shear_passes_its_options_to_the_case(tmp_path, capsys, monkeypatch):
 
 def test_shear_defaults_are_the_cases_defaults(tmp_path):
     # the command line states its defaults in its help; they must be ShearCase's own
-    from yade_geogrid import direct_shear
+    from yade_geogrid.runs import direct_shear
     a = cli.parser().parse_args(["shear", "--out", str(tmp_path)])
     c = direct_shear.ShearCase()
     assert (a.grid, a.normal_stress, a.preset, a.seed, a.friction, a.distance / 1e3, a.velocity,
@@ -136,7 +136,7 @@ def test_shear_defaults_are_the_cases_defaults(tmp_path):
 
 
 def test_a_failed_run_is_reported_without_a_traceback(tmp_path, capsys, monkeypatch):
-    from yade_geogrid import direct_shear
+    from yade_geogrid.runs import direct_shear
 
     def fail(*args, **kwargs):
         raise RuntimeError("sample did not consolidate within 10 steps")
@@ -151,7 +151,7 @@ def test_yade_batch_runs_table_lines_with_the_plugin(tmp_path):
     (tmp_path / "t.table").write_text("description grid\nrun1 'BG1'\nrun2 'TG3'\n")
     (tmp_path / "job.py").write_text(
         "import os\nfrom yade import utils\nutils.readParamsFromTable(grid='', noTableOk=False)\n"
-        "from yade.params import table\nfrom yade.wrapper import ParallelBondMat\nfrom yade_geogrid import sheets\n"
+        "from yade.params import table\nfrom yade.wrapper import ParallelBondMat\nfrom yade_geogrid.geometry import sheets\n"
         "print('GRID', table.grid, sheets.grid(table.grid).name, ParallelBondMat().pbMomentFactor)\nos._exit(0)\n")
     batch = os.path.join(HERE, "..", "..", "scripts", "yade-batch")
     r = subprocess.run([batch, "-j", "2", "--job-threads", "1", "--plot-update", "0", "--log", str(tmp_path / "@.log"),

@@ -17,7 +17,8 @@ from yade import O, utils
 from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, InsertionSortCollider, InteractionLoop,
                           VerletInsertionSortCollider)
 
-from yade_geogrid import bonds, materials, shearbox as sb
+from yade_geogrid.scene import bonds, materials
+from yade_geogrid.procedures import shearbox as sb
 
 
 def swap_collider(cls, **attrs):

@@ -4,7 +4,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from yade_geogrid import estimate, packing, shearbox as sb
+from yade_geogrid.geometry import packing
+from yade_geogrid.procedures import shearbox as sb
+from yade_geogrid.runs import estimate
 
 from test_subballast import SMALL
 

@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 from yade import O, utils
 
-from yade_geogrid import bonds, grids, materials, sheets, shearbox, subballast, tensile
+from yade_geogrid.geometry import sheets
+from yade_geogrid.scene import bonds, masks, materials
+from yade_geogrid.procedures import grids, shearbox, tensile
 
 
 @pytest.fixture(scope="module")
@@ -118,9 +120,9 @@ def test_install_in_box_guards_then_frees_the_grid():
     assert inst.n_bonds > 0 and len(inst.guards) == 2 and inst.secured
     # the moving half's walls slide past the grid's ends but still hold the grains
     for w in box.moving:
-        assert not O.bodies[w].groupMask & grids.GRID_GROUP_MASK and O.bodies[w].groupMask & subballast.GRAIN_MASK
+        assert not O.bodies[w].groupMask & masks.GRID_GROUP_MASK and O.bodies[w].groupMask & masks.GRAIN_MASK
     for w in box.fixed:
-        assert O.bodies[w].groupMask & grids.GRID_GROUP_MASK and O.bodies[w].groupMask & subballast.GRAIN_MASK
+        assert O.bodies[w].groupMask & masks.GRID_GROUP_MASK and O.bodies[w].groupMask & masks.GRAIN_MASK
     zs = [O.bodies[i].state.pos[2] for i in inst.grid.ids]
     assert min(zs) == max(zs) == pytest.approx(geom.shear_plane_z_m)
     for i in inst.secured:
@@ -129,7 +131,7 @@ def test_install_in_box_guards_then_frees_the_grid():
     grain_mat = O.materials.append(materials.make_material(materials.SUBBALLAST))
     r = 0.005    # above the junction at the middle of the sheet
     grain = O.bodies.append(utils.sphere((0.05, 0.05, inst.slab_m[1] + r + 1e-6), r, material=grain_mat,
-                                         mask=subballast.GRAIN_MASK))
+                                         mask=masks.GRAIN_MASK))
     O.bodies[grain].state.vel = (0, 0, -1.0)     # thrown at the grid (faster than gravity alone)
 
     def fly(steps):

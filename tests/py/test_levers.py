@@ -4,14 +4,15 @@ the shear band, and the store of prepared samples through which tests differing 
 their levers shear the same grains; a test resumed from its checkpoint goes on with them."""
 import dataclasses
 import json
-import math
 import os
 
 import pytest
 from yade import O, utils
 from yade.wrapper import TrueWeight
 
-from yade_geogrid import bonds, direct_shear, levers, materials, shearbox as sb, subballast as sbl
+from yade_geogrid.scene import bonds, levers, materials
+from yade_geogrid.procedures import shearbox as sb, subballast as sbl
+from yade_geogrid.runs import direct_shear
 
 from test_subballast import SMALL, SMALL_BOX
 
@@ -144,7 +145,7 @@ def test_a_mass_scaled_grid_weighs_its_true_weight():
     # three bonded grid spheres on a fixed box, their mass x 40 (the TG3 sheet's scale in the
     # quick box): at rest the box carries their true weight, and the grid's weight engine is
     # a TrueWeight over the grid's spheres alone
-    from yade_geogrid import grids
+    from yade_geogrid.procedures import grids
     grid = O.materials.append(materials.make_material(materials.GEOGRID))
     r = 1e-3
     ids = [O.bodies.append(utils.sphere((2 * r * k, 0, r), r, material=grid)) for k in range(3)]

@@ -1,7 +1,7 @@
 """The machine line of the benchmarks' reports."""
 import os
 
-from yade_geogrid import machine
+from yade_geogrid.analysis import machine
 
 
 def test_cpu_model_reads_model_name(tmp_path):

@@ -8,7 +8,9 @@ import pytest
 from yade import O, Quaternion, Vector3, utils
 from yade.wrapper import FabricTensorRecorder, PolarHistogramRecorder
 
-from yade_geogrid import bonds, materials, micromechanics as mm
+from yade_geogrid.analysis import records
+from yade_geogrid.scene import bonds, masks, materials
+from yade_geogrid.procedures import micromechanics as mm
 
 R = 1e-3
 SOFT = materials.SUBBALLAST.replace(kn_N_m=2e6, ks_N_m=1e6)  # contact kn = 1e6 N/m
@@ -104,7 +106,7 @@ def test_rigid_rotation_rotates_the_fabric_tensor():
 def test_contact_classes_grid_bonds_walls_and_region():
     pts = cluster(seed=5)
     grid = [k % 3 == 0 for k in range(len(pts))]
-    fixed_spheres(pts, masks=[1 | mm.GRID_MASK if g else 1 for g in grid])
+    fixed_spheres(pts, masks=[1 | masks.GRID_MASK if g else 1 for g in grid])
     wall = O.bodies.append(utils.box((0, 0, -R - 0.45 * R), (0.01, 0.01, 0.5 * R), fixed=True,
                                      material=O.materials[0]))
     one_step()
@@ -310,7 +312,7 @@ def ribbed_grid(width=2, pitch=6, n=25):
         for j in range(n):
             if i % pitch < width or j % pitch < width:
                 b = utils.sphere((2 * R * i, 2 * R * j, 0), R, material=mat)
-                b.groupMask = 1 | mm.GRID_MASK
+                b.groupMask = 1 | masks.GRID_MASK
                 b.state.blockedDOFs = "xyzXYZ"
                 ids.append(O.bodies.append(b))
     O.engines = bonds.engines()
@@ -366,20 +368,20 @@ def test_snapshots_round_trip_through_csv_and_plot(tmp_path):
     O.dt = 1e-8
     O.run(3, True)
     stretch(ref, 0.01, 0.0)
-    snaps = mm.read_polar(tmp_path / "polar.csv")
+    snaps = records.read_polar(tmp_path / "polar.csv")
     assert len(snaps) == pol.nDone == 3
     assert np.array_equal(snaps[-1]["counts"], pol.counts) and snaps[-1]["bin_width_deg"] == 10
     assert snaps[-1]["anisotropy"] == pytest.approx(pol.anisotropy, rel=1e-9)
-    fabric = mm.read_fabric(tmp_path / "fabric.csv")
+    fabric = records.read_fabric(tmp_path / "fabric.csv")
     assert len(fabric["F11"]) == 3 and fabric["n_contacts"][-1] == fab.nContacts > 0
     prof = mm.contact_force_profile(-0.002, 0.006, 0.001)
     prof.to_csv(tmp_path / "profile.csv")
-    back = mm.ForceProfile.read_csv(tmp_path / "profile.csv")
+    back = records.ForceProfile.read_csv(tmp_path / "profile.csv")
     assert np.array_equal(back.n_contacts, prof.n_contacts)
     bs = mm.bond_strains(ref)
     bs.to_csv(tmp_path / "bonds.csv")
-    assert np.allclose(mm.BondStrains.read_csv(tmp_path / "bonds.csv").strain, bs.strain, atol=1e-10)
-    from yade_geogrid import plots
+    assert np.allclose(records.BondStrains.read_csv(tmp_path / "bonds.csv").strain, bs.strain, atol=1e-10)
+    from yade_geogrid.analysis import plots
     out = [plots.fabric_evolution([(tmp_path / "fabric.csv", "test")], tmp_path / "fabric.png"),
            plots.polar_rose([(s, f"iter {s['iteration']}") for s in snaps], tmp_path / "polar.png"),
            plots.force_profile([(back, "test")], tmp_path / "profile.png"),

@@ -14,7 +14,7 @@ from yade import O, Vector3, Quaternion, utils
 from yade.wrapper import ParallelBondMat
 
 from helpers import move, rotate_rigidly, two_spheres
-from yade_geogrid import bonds, materials
+from yade_geogrid.scene import bonds, materials
 
 P = materials.GEOGRID
 R = 1e-3
@@ -102,7 +102,7 @@ def test_scaling_the_contact_stiffness_keeps_the_bond_part():
     # linear part of every contact and every material, never the bond's. 1e-12 relative:
     # a few roundings of the stiffnesses (~1e-16 each), against a bond part of ~2 % of kn
     # whose scaling too would change the scaled kn by ~5 %.
-    from yade_geogrid import levers
+    from yade_geogrid.scene import levers
     a, b, i = bonded_pair()
     kn_bond, ks_bond = P.pb_kn_Pa_m * A, P.pb_ks_Pa_m * A
     levers.scale_contact_stiffness(0.25)
@@ -388,7 +388,7 @@ def test_bad_parameters_are_rejected_with_their_value(name, value):
 
 
 def test_save_and_load_mid_run_resumes_identically(tmp_path):
-    from yade_geogrid import beam
+    from yade_geogrid.procedures import beam
     ids = beam.build_cantilever(6, R)
     O.engines = bonds.engines(damping=0.0)
     O.dt = 1e-7
@@ -418,7 +418,6 @@ def impact(restitution, mass_ratio=4.0, steps_per_period=800, wall=False, shear_
     """A head-on impact of two grains (2 mm and 2 mm x mass_ratio^(1/3) radius, or one
     grain on a fixed box) at 0.1 m/s, with the normal dashpot of `restitution`, gravity off.
     Returns (rebound speed / impact speed, the time step over the contact period, the ratio)."""
-    from yade.wrapper import NewtonIntegrator
     zeta = materials.damping_ratio(restitution)
     p = materials.SUBBALLAST.replace(kn_N_m=2e6, ks_N_m=1e6, friction=0.5, damping_ratio_normal=zeta,
                                      damping_ratio_shear=shear_ratio)

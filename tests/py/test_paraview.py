@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from yade import O, Quaternion, Vector3, utils
 
-from yade_geogrid import paraview
+from yade_geogrid.procedures import paraview
 
 import vtk_legacy
 

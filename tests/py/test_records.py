@@ -1,10 +1,10 @@
-"""yade_geogrid.records on shear records written here with known figures. Plain Python:
+"""yade_geogrid.analysis.records on shear records written here with known figures. Plain Python:
 numpy only, no YADE."""
 import math
 
 import pytest
 
-from yade_geogrid import records
+from yade_geogrid.analysis import records
 
 
 def record(ratio_of_strain, dilation, upto_mm=30, box_mm=300.0):

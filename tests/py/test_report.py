@@ -22,7 +22,7 @@ def built(tmp_path_factory):
     shutil.copytree(FIXTURE, runs)
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     env["PYTHONPATH"] = os.path.abspath(PY)          # the package alone: no YADE
-    done = subprocess.run([sys.executable, "-c", "import sys, yade_geogrid.report as r; r.main(sys.argv[1:]); "
+    done = subprocess.run([sys.executable, "-c", "import sys, yade_geogrid.analysis.report as r; r.main(sys.argv[1:]); "
                            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'yade'))", runs],
                           env=env, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr

@@ -3,7 +3,7 @@ YADE): file names, the state written and read back, the rows a resumed run drops
 sample put into the store and taken out into another run."""
 import os
 
-from yade_geogrid.run_folder import PREPARED_FILES, RunFolder, SampleStore, truncate_csv
+from yade_geogrid.analysis.run_folder import PREPARED_FILES, RunFolder, SampleStore, truncate_csv
 
 
 def test_names_and_state(tmp_path):

@@ -15,7 +15,8 @@ import pytest
 from yade import O
 from yade.wrapper import NormalStressServo
 
-from yade_geogrid import bonds, materials, shearbox as sb
+from yade_geogrid.scene import bonds, materials
+from yade_geogrid.procedures import shearbox as sb
 
 TARGET = 20e3
 GEOM = sb.BoxGeometry(length_m=0.05, width_m=0.05, height_m=0.03, headroom_m=0.07)
@@ -264,7 +265,7 @@ def test_shear_record_sees_the_forces_with_two_threads(consolidated, tmp_path):
     # container must be synchronised before it is read, or every force reads zero.
     script = tmp_path / "shear2.py"
     script.write_text(
-        "import os, sys\nfrom yade import O\nfrom yade_geogrid import shearbox as sb\n"
+        "import os, sys\nfrom yade import O\nfrom yade_geogrid.procedures import shearbox as sb\n"
         f"box = sb.load_scene({consolidated[0]!r})\n"
         "servo = [e for e in O.engines if e.__class__.__name__ == 'NormalStressServo'][0]\n"
         "servo.maxVelocity = 0.05\nassert O.numThreads == 2, O.numThreads\n"

@@ -3,7 +3,7 @@ measured from the built sheets, and the error naming an unknown grid."""
 import numpy as np
 import pytest
 
-from yade_geogrid import sheets
+from yade_geogrid.geometry import sheets
 
 
 @pytest.fixture(scope="module")

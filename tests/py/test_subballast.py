@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 from yade import O
 
-from yade_geogrid import clumps, gradation, materials, packing, preparation, shearbox as sb, subballast as sbl
+from yade_geogrid.geometry import clumps, gradation, packing
+from yade_geogrid.scene import materials
+from yade_geogrid.procedures import preparation, shearbox as sb, subballast as sbl
 
 
 def one_clump(shape=2, k=None, size=0.02, seed=3, centre=(0.1, 0.2, 0.3)):
@@ -161,7 +163,7 @@ def test_interface_preset_grains_fit_the_grids_apertures():
     # the ratios the interface preset is made for, from the grids' Table 1 apertures and the
     # preset's curve: aperture / d50 >= 2.5 for every grid, the largest sieve size below the
     # smallest aperture; the quick preset meets neither (the reason for the interface preset)
-    from yade_geogrid import sheets
+    from yade_geogrid.geometry import sheets
     apertures = [g.aperture_mm for g in sheets.GRIDS.values()]
     inter, quick = sbl.preset("interface"), sbl.preset("quick")
     assert min(apertures) / inter.curve.size_at(50) >= 2.5 and inter.curve.d_max_mm < min(apertures)
@@ -172,7 +174,8 @@ def test_interface_preset_grains_fit_the_grids_apertures():
 
 
 def test_grains_are_placed_clear_of_an_installed_grid():
-    from yade_geogrid import grids, materials
+    from yade_geogrid.scene import materials
+    from yade_geogrid.procedures import grids
     box = sb.build_box(SMALL_BOX)
     servo = sb.normal_stress_servo(box, 1e3)
     O.engines = sb.engines(box, servo)
@@ -245,7 +248,7 @@ def test_quick_sample_of_seed_4_is_placed(capsys):
 
 
 def test_an_interrupted_preparation_goes_on_from_its_last_stage(tmp_path):
-    from yade_geogrid import grids
+    from yade_geogrid.procedures import grids
 
     def fresh_box():
         O.reset()

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from yade_geogrid import clumps, gradation
+from yade_geogrid.geometry import clumps, gradation
 
 
 def monte_carlo(centres, radii, n, seed):

@@ -8,7 +8,7 @@ import os
 import pytest
 from yade import O, utils
 
-from yade_geogrid import bonds, materials
+from yade_geogrid.scene import bonds, masks, materials
 
 SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "benchmarks", "throughput_case.py")
 
@@ -70,14 +70,13 @@ def test_yade_stack_uses_yades_own_collider_with_the_same_settings():
 
 
 def test_interaction_kinds_counts_bonds_contacts_and_potential_pairs():
-    from yade_geogrid import micromechanics as mm
     grid = O.materials.append(materials.make_material(materials.GEOGRID))
     grain = O.materials.append(materials.make_material(materials.SUBBALLAST))
     r = 1e-3
     a = O.bodies.append(utils.sphere((0, 0, 0), r, material=grid))
     b = O.bodies.append(utils.sphere((2 * r, 0, 0), r, material=grid))
     for i in (a, b):
-        O.bodies[i].groupMask |= mm.GRID_MASK
+        O.bodies[i].groupMask |= masks.GRID_MASK
     z = 3 ** 0.5 * r - 1e-6
     O.bodies.append(utils.sphere((r, 0, z), r, material=grain))   # touches both grid spheres
     O.bodies.append(utils.sphere((r, 0, z + 2 * r - 1e-6), r, material=grain))   # touches that grain

@@ -1,4 +1,4 @@
-"""A reader of the legacy ASCII VTK files written by yade_geogrid.paraview, for the tests:
+"""A reader of the legacy ASCII VTK files written by yade_geogrid.procedures.paraview, for the tests:
 written independently of the writer, from the file format's description."""
 import numpy as np
 

@@ -28,7 +28,8 @@ import time
 
 import numpy as np
 
-from . import packing, preparation
+from ..geometry import packing
+from ..procedures import preparation
 
 
 def rss_bytes():
@@ -49,7 +50,8 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.04, timed_steps=300, shear_v
     preset's inertial number at normal_stress_Pa [Pa], default a shear case's (6.7 kPa)."""
     import dataclasses
     from yade import O
-    from . import direct_shear, shearbox as sb
+    from ..procedures import shearbox as sb
+    from . import direct_shear
     if normal_stress_Pa is None:
         normal_stress_Pa = direct_shear.ShearCase.normal_stress_Pa
     if not normal_stress_Pa > 0:

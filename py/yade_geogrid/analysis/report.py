@@ -1,6 +1,6 @@
 """The campaign's report from its run folders alone, with numpy and matplotlib (no YADE):
 
-    python3 -m yade_geogrid.report RUNS_DIR      (with the checkout's py/ on PYTHONPATH)
+    python3 -m yade_geogrid.analysis.report RUNS_DIR      (with the checkout's py/ on PYTHONPATH)
     scripts/geogrid report RUNS_DIR              (the same, inside YADE)
 
 RUNS_DIR holds one folder per run, <group>_s<seed> (the campaign's names), each with the
@@ -161,7 +161,7 @@ def report(out_dir, md_name="REPORT.md"):
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 1:
-        sys.exit("usage: python3 -m yade_geogrid.report RUNS_DIR")
+        sys.exit("usage: python3 -m yade_geogrid.analysis.report RUNS_DIR")
     table = report(argv[0])
     print(f"{len(table)} case(s): {os.path.join(argv[0], 'REPORT.md')}")
 

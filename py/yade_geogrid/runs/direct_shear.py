@@ -27,8 +27,11 @@ import time
 from dataclasses import dataclass, asdict, replace
 from typing import Optional
 
-from . import grids, levers, preparation, records, sheets, subballast
-from .run_folder import RunFolder, SampleStore, truncate_csv
+from ..geometry import sheets
+from ..analysis import records
+from ..scene import levers
+from ..procedures import grids, preparation, subballast
+from ..analysis.run_folder import RunFolder, SampleStore, truncate_csv
 
 GRID_CHOICES = ("none",) + tuple(sorted(sheets.GRIDS))
 SNAPSHOT_STRAINS = records.SNAPSHOT_STRAINS
@@ -110,7 +113,7 @@ def shear_preset(case: ShearCase, preset=None):
 
 def _prepare(case, out_dir, preset, geometry, progress):
     from yade import O
-    from . import shearbox as sb
+    from ..procedures import shearbox as sb
     O.reset()
     box = sb.build_box(geometry or sb.BoxGeometry())
     inst = None
@@ -134,7 +137,7 @@ def _prepare(case, out_dir, preset, geometry, progress):
 def _snapshot(box, out_dir, pct, grid_ref):
     """The files of the snapshot at eps_s = pct %; returns the layers' mean contact forces
     (layer_forces)."""
-    from . import micromechanics as mm, paraview
+    from ..procedures import micromechanics as mm, paraview
     g, run = box.geometry, RunFolder(out_dir)
     paraview.write_snapshot(run.paraview_prefix(pct), grid_ref)
     mm.polar_recorder(run.polar_csv, label=f"polar{pct}", strain=(box.moving[0], g.length_m))()
@@ -149,7 +152,7 @@ def layer_forces(box, layer_m=LAYER_M):
     sphere-sphere contact) of the current scene in three layers `layer_m` thick: centred on
     the shear plane ('shear_plane', the grid's layer in a reinforced test), under the plate
     ('top') and on the base ('bottom'); None for a layer without contact."""
-    from . import micromechanics as mm
+    from ..procedures import micromechanics as mm
     zc, top = box.geometry.shear_plane_z_m, box.plate_bottom_z()
     out = {}
     for name, (lo, hi) in (("shear_plane", (zc - layer_m / 2, zc + layer_m / 2)), ("top", (top - layer_m, top)),
@@ -190,7 +193,8 @@ def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True
     engine of the saved scene) and the bonded sheet's time step restored.
     Returns (box, servo)."""
     from yade import O
-    from . import bonds, shearbox as sb
+    from ..scene import bonds
+    from ..procedures import shearbox as sb
     box = sb.load_scene(RunFolder(out_dir).prepared_scene)
     true_weight = levers.small_grain_true_weight()   # a preparation's mass scaling
     servo = sb.normal_stress_servo(box, normal_stress_Pa)
@@ -229,7 +233,7 @@ def apply_levers(servo, state, normal_stress_Pa, preset, progress=True):
     grains' time step at that stiffness. Returns what the run states (DIR/state.json's
     'levers', the summary's)."""
     from yade import O
-    from . import bonds
+    from ..scene import bonds
     out = dict(stiffness_number=preset.stiffness_number, contact_damping_ratio=preset.contact_damping_ratio,
                contact_damping_ratio_shear=preset.contact_damping_ratio_shear,
                small_grain_mass_scaling=preset.small_grain_mass_scaling)
@@ -263,7 +267,8 @@ def add_fabric_recorder(box, csv_path, velocity_m_s):
     it was saved with is that of the directory the checkpoint was written in, which a
     checkpoint copied or moved elsewhere must not write to."""
     from yade import O
-    from . import bonds, micromechanics as mm
+    from ..scene import bonds
+    from ..procedures import micromechanics as mm
     if not velocity_m_s > 0:
         raise ValueError(f"shear velocity = {velocity_m_s} m/s is invalid: expected > 0")
     for e in O.engines:
@@ -285,7 +290,7 @@ def shear_velocity(case: ShearCase, density_kg_m3, preset=None, d50_m=None, samp
     """The shear velocity [m/s] of `case`: its velocity_m_s, else the one that gives the
     preset's inertial number (preset: a SamplePreset, default shear_preset(case)'s) over a
     band of shear_band_m(d50_m, sample_height_m) (10 d50 when either is not given)."""
-    from . import shearbox as sb
+    from ..procedures import shearbox as sb
     if case.velocity_m_s:
         return case.velocity_m_s
     p = preset or shear_preset(case)
@@ -312,7 +317,8 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
     it, so that tests differing only in the shear's settings shear the same grains.
     Returns the summary dict (None when stopped early)."""
     from yade import O
-    from . import micromechanics as mm, plots, shearbox as sb
+    from ..analysis import plots
+    from ..procedures import micromechanics as mm, shearbox as sb
     os.makedirs(out_dir, exist_ok=True)
     run = RunFolder(out_dir)
     base = preparation_preset(case, preset)

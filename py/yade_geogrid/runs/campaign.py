@@ -1,13 +1,13 @@
 """The paper's campaign: its cases (direct_shear.ShearCase) x seeds, all with one preset and one
 set of test settings, as a yade-batch parameter table whose every line is one run of
-scripts/campaign_job.py; finished runs (a summary.json in their folder) are left out, so
+runs/campaign_job.py; finished runs (a summary.json in their folder) are left out, so
 the same table resumes a campaign."""
 import os
 from dataclasses import dataclass
 
-from . import subballast
+from ..procedures import subballast
 from .direct_shear import ShearCase
-from .run_folder import RunFolder
+from ..analysis.run_folder import RunFolder
 
 
 @dataclass(frozen=True)
@@ -75,7 +75,7 @@ def write_table(cases, out_dir, path, samples_dir=None):
                      repr(k.distance_m)] + [repr(getattr(k, f)) for f in TABLE_SETTINGS.values()] +
                     [repr(samples_dir), repr(os.path.abspath(d))])
     with open(path + ".tmp", "w") as fh:
-        fh.write("# yade-geogrid direct shear campaign: run with\n#   scripts/yade-batch TABLE scripts/campaign_job.py\n")
+        fh.write("# yade-geogrid direct shear campaign: run with\n#   scripts/yade-batch TABLE py/yade_geogrid/runs/campaign_job.py\n")
         fh.write(" ".join(TABLE_COLUMNS) + "\n")
         for r in rows:
             if any(" " in v for v in r):

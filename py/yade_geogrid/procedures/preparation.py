@@ -29,11 +29,11 @@ from typing import Optional
 
 import numpy as np
 
-from . import materials
-from .levers import rescale_stiffness, scale_contact_stiffness, scale_small_grain_masses, set_grain_friction
-from .materials import G
-from .packing import draw_sample, grain_shapes, place
-from .run_folder import write_json
+from ..scene import materials
+from ..scene.levers import rescale_stiffness, scale_contact_stiffness, scale_small_grain_masses, set_grain_friction
+from ..scene.materials import G
+from ..geometry.packing import draw_sample, grain_shapes, place
+from ..analysis.run_folder import write_json
 from .subballast import (TARGET_UNIT_WEIGHT_KN_M3, Sample, SamplePreset, check_calm, contact_stiffness_factor,
                          create_clumps, kinetic_energy, unbalanced_force_ratio, unit_weight)
 
@@ -213,7 +213,8 @@ def grow(run: Preparation) -> GrowthReport:
     the grains load it to the compaction stress (growth_plate "lid"), then servo-controlled.
     A grid is held still (not dynamic) from here to its release."""
     from yade import O, utils
-    from . import bonds, shearbox as sb
+    from ..scene import bonds
+    from . import shearbox as sb
     p, box = run.preset, run.box
     plate = O.bodies[box.plate]
     # the plate starts just above the highest grain: at its speed cap it would otherwise strike the
@@ -315,7 +316,7 @@ def restore_stiffness(run: Preparation) -> RestoreReport:
     stress) back, doubling every restore_steps under the compaction stress (a sudden x1000
     would turn the soft overlaps into a blast)."""
     from yade import O
-    from . import bonds
+    from ..scene import bonds
     p, box, servo = run.preset, run.box, run.servo
     t1, it0 = time.time(), O.iter
     mass = {}
@@ -338,7 +339,8 @@ def release_grid(run: Preparation, mass_scale=None) -> Optional["ReleaseReport"]
     true (grids.scale_grid_mass); the time step is capped at the sheet's critical one. None
     without a grid."""
     from yade import O
-    from . import bonds, grids
+    from ..scene import bonds
+    from . import grids
     if run.grid is None:
         return None
     inst = run.grid
@@ -472,7 +474,8 @@ def clear_checkpoint(directory):
 def _resume(directory, run: Preparation):
     """The stages' reports so far, with the checkpoint's scene loaded and `run` brought to
     it; None when `directory` holds no checkpoint. ValueError for one of another preparation."""
-    from . import grids, sheets, shearbox as sb
+    from ..geometry import sheets
+    from . import grids, shearbox as sb
     path = os.path.join(directory, CHECKPOINT_STATE)
     if not os.path.exists(path):
         return None

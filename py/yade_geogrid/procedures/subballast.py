@@ -12,10 +12,11 @@ from typing import Optional
 
 import numpy as np
 
-from . import clumps, gradation, materials
-from .levers import true_masses
-from .masks import GRAIN_MASK  # noqa: F401  (the grains' groupMask)
-from .materials import G
+from ..geometry import clumps, gradation
+from ..scene import materials
+from ..scene.levers import true_masses
+from ..scene.masks import GRAIN_MASK  # noqa: F401  (the grains' groupMask)
+from ..scene.materials import G
 TARGET_UNIT_WEIGHT_KN_M3 = 18.5
 
 
@@ -275,7 +276,8 @@ def make_sample(p: SamplePreset, seed, out_dir, geometry=None, progress=True):
     """Build a sample in a fresh scene and write out_dir/{sample.yade.gz, sample.json,
     summary.json, sieve.csv, gradation.png}. Returns the summary dict."""
     from yade import O
-    from . import preparation, shearbox as sb, plots
+    from ..analysis import plots
+    from . import preparation, shearbox as sb
     O.reset()
     box = sb.build_box(geometry or sb.BoxGeometry())
     sample = preparation.build_sample(box, p, seed=seed, progress=progress)

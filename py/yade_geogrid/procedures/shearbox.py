@@ -24,7 +24,7 @@ from typing import List, Optional
 from yade import O, utils
 from yade.wrapper import NormalStressServo, PyRunner
 
-from . import materials
+from ..scene import materials
 
 INERTIAL_NUMBER_LIMIT = 1e-3
 
@@ -376,7 +376,7 @@ def load_scene(path):
 
 def read_record(path):
     """Rows of a shear-test CSV as a list of dicts of floats (records.read_csv)."""
-    from . import records
+    from ..analysis import records
     return records.read_csv(path)
 
 
@@ -425,7 +425,7 @@ def engines(box: ShearBox, servo, damping=0.7, gravity=(0, 0, -9.81), extra=(), 
     dashpots in the scene's materials the time-step safety is multiplied by their factor
     (bonds.dashpot_step_factor: the stepper sees the springs only)."""
     from yade.wrapper import GlobalStiffnessTimeStepper
-    from . import bonds
+    from ..scene import bonds
     eng = bonds.engines(damping=damping, gravity=gravity, extra=[servo, *extra])
     eng.insert(3, GlobalStiffnessTimeStepper(timestepSafetyCoefficient=timestep_safety * bonds.dashpot_step_factor(),
                                              timeStepUpdateInterval=50, label="timestepper"))
@@ -479,7 +479,7 @@ def shear_engines(servo, velocity_m_s: float, integral_steps: float = 400, dampi
         raise ValueError(f"shear velocity = {velocity_m_s} m/s is invalid: expected > 0")
     if damping is not None and not 0 <= damping < 1:
         raise ValueError(f"shear damping = {damping} is invalid: expected 0 <= damping < 1")
-    from . import bonds
+    from ..scene import bonds
     # the plate must be free to rise as fast as the sample dilates, up to the shear velocity
     # itself (a dilatancy angle below 45 degrees): a slower cap turns shearing into
     # constant-volume loading, and the normal stress climbs without bound
@@ -523,7 +523,7 @@ def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path
     if not ramp_m >= 0:
         raise ValueError(f"shear start ramp = {ramp_m} m is invalid: expected >= 0 m")
     shear_engines(servo, velocity_m_s, integral_steps, damping)   # (checks the velocity and the damping)
-    from . import bonds
+    from ..scene import bonds
     inum = inertial_number(velocity_m_s, d50_m, density_kg_m3, servo.targetStress,
                            band_thickness_d50=10.0 if band_m is None else band_m / d50_m)
     msg = f"shear: v = {velocity_m_s:g} m/s, inertial number I = {inum:.2e}"

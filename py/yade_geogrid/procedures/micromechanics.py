@@ -15,9 +15,9 @@ import numpy as np
 from yade import O
 from yade.wrapper import FabricTensorRecorder, PolarHistogramRecorder
 
-from .masks import GRID_MASK  # the grid's groupMask bit
-# the records a snapshot writes, and their readers (numpy only)
-from .records import BondStrains, ForceProfile, read_fabric, read_polar  # noqa: F401
+from ..scene.masks import GRID_MASK  # the grid's groupMask bit
+# the records a snapshot writes (numpy only)
+from ..analysis.records import BondStrains, ForceProfile
 
 CONTACT_CLASSES = ("grainGrain", "grainGrid", "all")
 

@@ -8,8 +8,9 @@ from typing import Tuple
 
 import numpy as np
 
-from .masks import GRID_GROUP_MASK, GRID_MASK, MOVING_WALL_MASK  # noqa: F401  (the bodies' groupMasks)
-from .sheets import GridSheet, GridSpec, build_sheet, grid, measure_apertures, n_components
+from .. import DATA_DIR
+from ..scene.masks import GRID_GROUP_MASK, GRID_MASK, MOVING_WALL_MASK  # noqa: F401  (the bodies' groupMasks)
+from ..geometry.sheets import GridSheet, GridSpec, build_sheet, grid, measure_apertures, n_components
 
 
 # ---------------------------------------------------------------- calibrated stiffness
@@ -22,7 +23,7 @@ def calibration_path():
     `scripts/geogrid calibrate --save PATH` wrote), else the package's own
     (data/grid_calibration.json)."""
     import os
-    return os.environ.get(CALIBRATION_ENV) or os.path.join(os.path.dirname(__file__), "data", CALIBRATION_FILE)
+    return os.environ.get(CALIBRATION_ENV) or os.path.join(DATA_DIR, CALIBRATION_FILE)
 
 
 def calibrated_parameters(name, path=None):
@@ -31,7 +32,7 @@ def calibrated_parameters(name, path=None):
     when there is none."""
     import json
     import os
-    from . import materials
+    from ..scene import materials
     spec = grid(name)
     path = path or calibration_path()
     todo = f"run `scripts/geogrid calibrate --grid {spec.name} --save {path}`"
@@ -48,7 +49,7 @@ def calibrated_parameters(name, path=None):
 def materials_for(name, uncalibrated=False):
     """Parameters of grid `name`: Table 2's as they are (uncalibrated) or with the saved
     calibrated bond stiffness."""
-    from . import materials
+    from ..scene import materials
     grid(name)
     return materials.GEOGRID if uncalibrated else calibrated_parameters(name)
 
@@ -73,7 +74,7 @@ def add_sheet(sheet: GridSheet, z_m, params=None, offset_m=(0.0, 0.0), label=Non
     materials.LinearBondParameters (default: Table 2 with the saved calibrated stiffness).
     The spheres are not bonded yet: call bond_sheet() once the engines are set."""
     from yade import O, utils
-    from . import materials
+    from ..scene import materials
     params = params or calibrated_parameters(sheet.spec.name)
     mat = O.materials.append(materials.make_material(params, label=label or f"grid-{sheet.spec.name}"))
     ids = []
@@ -89,7 +90,7 @@ def bond_sheet(grid_bodies: GridBodies, gap_factor=1.001):
     setBondsNow; only the grid's material has a bond stiffness, so nothing else bonds).
     Returns the number of bonds; RuntimeError if the bonded sheet falls in pieces."""
     from yade import O
-    from . import bonds
+    from ..scene import bonds
     n = bonds.bond_all(gap_factor=gap_factor)
     ids = set(grid_bodies.ids)
     index = {b: k for k, b in enumerate(grid_bodies.ids)}
@@ -131,7 +132,7 @@ def cap_grid_mass(ids):
     true (scale_grid_mass), and the time step capped at the sheet's (refresh_timestep).
     Returns the figures for the run's summary."""
     from yade import O
-    from . import bonds
+    from ..scene import bonds
     ts = bonds.engines_of("GlobalStiffnessTimeStepper")
     if not ts:
         raise RuntimeError("cap_grid_mass: no GlobalStiffnessTimeStepper in O.engines to take the grains' time step from")
@@ -160,7 +161,7 @@ def refresh_timestep(ids):
     their current masses): as the maxDt of its GlobalStiffnessTimeStepper when there is one
     (replacing an earlier cap), else directly on O.dt."""
     from yade import O
-    from . import bonds
+    from ..scene import bonds
     ts = bonds.engines_of("GlobalStiffnessTimeStepper")
     cap = bonded_timestep(ids, ts[0].timestepSafetyCoefficient if ts else 0.8)
     if ts:

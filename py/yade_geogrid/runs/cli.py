@@ -27,7 +27,7 @@ def _out_dir(path):
 
 
 def cmd_sample(a):
-    from . import subballast
+    from ..procedures import subballast
     p = subballast.preset(a.preset)
     if a.estimate:
         from . import estimate
@@ -41,7 +41,10 @@ def cmd_sample(a):
 
 
 def cmd_grid(a):
-    from . import grids, plots, bonds, sheets
+    from ..geometry import sheets
+    from ..analysis import plots
+    from ..scene import bonds
+    from ..procedures import grids
     from yade import O, utils
     spec = sheets.grid(a.grid)
     out = _out_dir(a.out)
@@ -63,7 +66,9 @@ def cmd_grid(a):
 
 
 def cmd_tensile(a):
-    from . import grids, plots, sheets, tensile
+    from ..geometry import sheets
+    from ..analysis import plots
+    from ..procedures import grids, tensile
     spec = sheets.grid(a.grid)
     out = _out_dir(a.out)
     setup = tensile.TensileSetup(strain_rate_per_s=a.strain_rate)
@@ -81,7 +86,8 @@ def cmd_tensile(a):
 
 
 def cmd_calibrate(a):
-    from . import sheets, tensile
+    from ..geometry import sheets
+    from ..procedures import tensile
     names = sorted(sheets.GRIDS) if a.grid == "all" else [sheets.grid(a.grid).name]
     out = _out_dir(a.out)
     results = {}
@@ -99,7 +105,7 @@ def cmd_calibrate(a):
 
 def _test_settings(a):
     """The ShearCase fields that the options of _add_test_settings set."""
-    from . import materials
+    from ..scene import materials
     damping = a.contact_damping
     if a.restitution is not None:
         if damping is not None:
@@ -127,7 +133,7 @@ def cmd_shear(a):
 
 def _source_dir():
     d = os.environ.get("GEOGRID_SOURCE_DIR")
-    if not d or not os.path.isfile(os.path.join(d, "scripts", "campaign_job.py")):
+    if not d or not os.path.isfile(os.path.join(d, "scripts", "yade-batch")):
         raise FileNotFoundError(f"GEOGRID_SOURCE_DIR = {d!r} is not a yade-geogrid checkout: run this through "
                                 "scripts/geogrid")
     return d
@@ -150,7 +156,7 @@ def cmd_campaign(a):
         os.makedirs(os.path.join(out, "logs"), exist_ok=True)
         cmd = [os.path.join(src, "scripts", "yade-batch"), "-j", str(a.jobs * a.job_threads), "--job-threads",
                str(a.job_threads), "--log", os.path.join(out, "logs", "@.log"), "--plot-update", "0",
-               "--refresh", "300", table, os.path.join(src, "scripts", "campaign_job.py")]
+               "--refresh", "300", table, os.path.join(os.path.dirname(os.path.abspath(__file__)), "campaign_job.py")]
         print("campaign: " + " ".join(cmd), flush=True)
         t0 = time.time()
         rc = subprocess.call(cmd)
@@ -161,14 +167,14 @@ def cmd_campaign(a):
                   file=sys.stderr)
             return 1
     if not a.table_only:
-        from . import report
+        from ..analysis import report
         report.report(out)
         print(f"campaign: report {os.path.join(out, 'REPORT.md')}")
     return 0
 
 
 def cmd_report(a):
-    from . import report
+    from ..analysis import report
     if not os.path.isdir(a.dir):
         raise FileNotFoundError(f"{a.dir} is not a directory: expected a campaign's --out")
     table = report.report(a.dir)
@@ -180,7 +186,7 @@ def cmd_report(a):
 def _grid_name(*extra):
     """An argparse type accepting the grids' names and the extra words given (e.g. "none")."""
     def check(s):
-        from . import sheets
+        from ..geometry import sheets
         choices = tuple(extra) + tuple(sorted(sheets.GRIDS))
         if s not in choices:
             raise argparse.ArgumentTypeError(f"{s!r} is unknown: expected one of {', '.join(choices)}")
@@ -289,7 +295,7 @@ def parser():
 
 
 def main(argv):
-    from . import subballast
+    from ..procedures import subballast
     ap = parser()
     a = ap.parse_args(argv)
     if a.command in ("sample", "shear", "campaign") and a.preset not in subballast.PRESETS:

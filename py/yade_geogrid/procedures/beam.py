@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 from yade import O, utils
 
-from . import bonds, materials
+from ..scene import bonds, materials
 
 
 @dataclass(frozen=True)

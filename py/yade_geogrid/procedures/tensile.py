@@ -35,8 +35,10 @@ from typing import Optional
 
 import numpy as np
 
-from . import grids, materials, sheets
-from .run_folder import write_json
+from ..geometry import sheets
+from ..scene import materials
+from . import grids
+from ..analysis.run_folder import write_json
 
 
 @dataclass(frozen=True)
@@ -110,7 +112,7 @@ def tensile_test(name, params=None, setup=TensileSetup(), stop_strain=None, csv_
     its peak after the peak) or setup.max_strain. csv_path: the curve, appended row by row."""
     from yade import O, utils
     from yade.wrapper import GlobalStiffnessTimeStepper
-    from . import bonds
+    from ..scene import bonds
     spec = sheets.grid(name)
     params = params or grids.calibrated_parameters(spec.name)
     if stop_strain is not None and not stop_strain > 0:

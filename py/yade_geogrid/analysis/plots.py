@@ -146,7 +146,7 @@ def grid_strain_map(bond_strains, out_png, title="", field=None, component="exx"
 def gradation_curves(rows, curve, out_png, title=""):
     """Generated against target passing by mass, with the full lab curve of the brief (the
     paper's Fig. 1 equivalent). rows: (sieve mm, generated %, target %)."""
-    from . import gradation
+    from ..geometry import gradation
     fig, ax = plt.subplots(figsize=(6, 4))
     lab = gradation.lab_curve()
     d = np.exp(np.linspace(np.log(lab.d_min_mm), np.log(lab.d_max_mm), 200))
