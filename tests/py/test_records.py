@@ -1,10 +1,14 @@
 """yade_geogrid.analysis.records on shear records written here with known figures. Plain Python:
 numpy only, no YADE."""
+import json
 import math
+import os
 
 import pytest
 
 from yade_geogrid.analysis import records
+
+HERE = os.path.dirname(os.path.abspath(__file__))
 
 
 def record(ratio_of_strain, dilation, upto_mm=30, box_mm=300.0):
@@ -50,3 +54,35 @@ def test_read_csv_skips_comment_lines(tmp_path):
     p = tmp_path / "r.csv"
     p.write_text("# a: unit\nshear_strain,stress_ratio\n0,0\n0.01,1.5\n")
     assert records.read_csv(str(p)) == [dict(shear_strain=0.0, stress_ratio=0.0), dict(shear_strain=0.01, stress_ratio=1.5)]
+
+
+TENSILE_EXAMPLES = os.path.join(HERE, "..", "..", "examples", "results", "tensile")
+
+
+@pytest.mark.parametrize("grid", ["BG1", "BG2", "TG3"])
+def test_the_committed_tensile_summaries_are_the_figures_of_their_records(grid):
+    # A summary's figures are read off its record with the one definition of records: the
+    # tensions at 2 and 5 % within the record's rounding (6 decimals of strain, at a slope of
+    # a few hundred kN/m: 1e-4 relative), the ultimate and the clamps' mismatch up to it.
+    d = os.path.join(TENSILE_EXAMPLES, grid)
+    with open(os.path.join(d, "summary.json")) as fh:
+        s = json.load(fh)
+    f = records.tensile_figures(records.read_csv(os.path.join(d, "tensile.csv")))
+    for k in ("tension_at_2pct_kN_per_m", "tension_at_5pct_kN_per_m"):
+        assert f[k] == pytest.approx(s[k], rel=1e-4)
+    assert s["failed"] and f["peak_kN_per_m"] == pytest.approx(s["ultimate_kN_per_m"], rel=1e-6)
+    assert f["strain_at_peak"] == pytest.approx(s["strain_at_ultimate"], abs=1e-6)
+    assert f["clamp_force_mismatch"] == pytest.approx(s["clamp_force_mismatch"], abs=1e-5)
+    # quasi-static up to the ultimate, as the tensile test asserts up to 5 %
+    assert s["clamp_force_mismatch"] < 0.02
+
+
+def test_tensile_figures_leave_out_the_rows_after_the_peak():
+    rows = [dict(strain=e, tension_kN_per_m=t, fixed_clamp_kN_per_m=t + d, moving_clamp_kN_per_m=t - d)
+            for e, t, d in [(0.01, 2.0, 0.01), (0.02, 4.0, 0.02), (0.05, 10.0, 0.05), (0.06, 3.0, 20.0)]]
+    f = records.tensile_figures(rows)
+    assert f["peak_kN_per_m"] == 10.0 and f["strain_at_peak"] == 0.05
+    assert f["clamp_force_mismatch"] == pytest.approx(0.1 / 10.0)       # the snap's 40 kN/m gap is not counted
+    assert f["tension_at_2pct_kN_per_m"] == pytest.approx(4.0)
+    assert f["tension_at_5pct_kN_per_m"] == pytest.approx(10.0)
+    assert records.tension_at([0.01, 0.02], [1.0, 2.0], 0.05) is None

@@ -6,6 +6,9 @@ summary, the campaign's report and the quasi-static protocol all take their figu
   tau/sigma_n over eps_s = 2-10 % (the 1-mm rows in that window) and eps_n at eps_s = 10 %
   (interpolated between the rows; a record that stops short gives its last value, flagged);
 - mean_grain_contacts: of a fabric.csv's rows, the mean contact count during shear;
+- tensile_figures: of a grid tensile test's rows (tensile.csv), the tension at 2 and 5 %
+  strain, the peak and the clamps' force mismatch up to it;
+- micromechanics_figures: what a run's summary states of its snapshots' micromechanics;
 - the snapshots' records: read_fabric, read_polar (the C++ recorders' CSVs), ForceProfile
   (force_profile_<pct>.csv) and BondStrains (grid_strain_<pct>.csv), which
   micromechanics writes from a scene.
@@ -15,6 +18,7 @@ record of a 300 mm box ends at eps_s = 0.1 to round-off, either side).
 """
 import csv
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,6 +64,33 @@ def mean_grain_contacts(fabric_rows, upto=EPS_N_AT):
     there is none."""
     nc = [r["n_contacts"] for r in fabric_rows if 0 < r["shear_strain"] <= upto + STRAIN_TOLERANCE]
     return float(np.mean(nc)) if nc else float("nan")
+
+
+def tension_at(strain, tension, eps):
+    """Tension at strain `eps` by linear interpolation of a tensile record (None beyond its end)."""
+    s, t = np.asarray(strain, float), np.asarray(tension, float)
+    if len(s) == 0 or eps > s[-1]:
+        return None
+    return float(np.interp(eps, s, t))
+
+
+def tensile_figures(rows):
+    """The figures of a grid tensile test's rows (tensile.csv: strain, tension_kN_per_m,
+    fixed_clamp_kN_per_m, moving_clamp_kN_per_m): tension_at_2pct_kN_per_m and
+    tension_at_5pct_kN_per_m (None beyond the record), peak_kN_per_m and strain_at_peak, and
+    clamp_force_mismatch, max |F_fixed - F_moving| over the rows up to and including the peak
+    divided by the peak tension (quasi-static: both clamps carry the same force; the rows
+    after the peak, where the specimen snaps, do not count)."""
+    if not rows:
+        raise ValueError("a tensile record without rows: expected at least one")
+    strain = [r["strain"] for r in rows]
+    tension = np.array([r["tension_kN_per_m"] for r in rows])
+    gap = np.abs(np.array([r["fixed_clamp_kN_per_m"] - r["moving_clamp_kN_per_m"] for r in rows]))
+    k = int(np.argmax(tension))
+    return dict(tension_at_2pct_kN_per_m=tension_at(strain, tension, 0.02),
+                tension_at_5pct_kN_per_m=tension_at(strain, tension, 0.05),
+                peak_kN_per_m=float(tension[k]), strain_at_peak=float(strain[k]),
+                clamp_force_mismatch=float(gap[:k + 1].max() / tension[k]) if tension[k] > 0 else 0.0)
 
 
 @dataclass
@@ -145,3 +176,27 @@ class BondStrains:
     def average(self):
         """Length-weighted mean: each bond stands for the rib length it spans."""
         return float(np.average(self.strain, weights=self.length_m)) if len(self.strain) else math.nan
+
+
+def micromechanics_figures(run, state):
+    """What a run's summary states of the micromechanics at the snapshots (eps_s = 0, 5, 10 %), keyed
+    by the strain in per cent ('0', '5', '10'; a snapshot the run has not reached is left out):
+    - force_principal_direction_deg: theta_r of the contact forces (polar.csv's snapshots),
+    - layer_mean_contact_force_N: layer_forces at the snapshot,
+    - grid_strain_pct (reinforced runs, at 5 and 10 %): the maximum and the length-weighted
+      mean axial strain of the grid's bonds, in %.
+    run: the run's RunFolder; state: its RunState."""
+    pcts = [int(round(100 * e)) for e in SNAPSHOT_STRAINS]
+    done = [p for p in pcts if p in state.snapshots]
+    snaps = read_polar(run.polar_csv) if os.path.exists(run.polar_csv) else []
+    out = dict(force_principal_direction_deg={str(p): s["force_principal_direction_deg"] for p, s in zip(done, snaps)},
+               layer_mean_contact_force_N=dict(state.layer_forces))
+    if state.grid_ids:
+        strains = {}
+        for p in (5, 10):
+            path = run.grid_strain_csv(p)
+            if p in done and os.path.exists(path):
+                b = BondStrains.read_csv(path)
+                strains[str(p)] = dict(max=100 * b.maximum, mean=100 * b.average)
+        out["grid_strain_pct"] = strains
+    return out

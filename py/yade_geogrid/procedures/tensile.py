@@ -33,11 +33,11 @@ import time
 from dataclasses import dataclass, asdict
 from typing import Optional
 
-import numpy as np
 
 from ..geometry import sheets
 from ..scene import materials
 from . import grids
+from ..analysis import records
 from ..analysis.run_folder import write_json
 
 
@@ -86,14 +86,6 @@ class TensileResult:
         return d
 
 
-def tension_at(strain, tension, eps):
-    """Tension at strain eps by linear interpolation of the record (None beyond it)."""
-    s, t = np.asarray(strain), np.asarray(tension)
-    if len(s) == 0 or eps > s[-1]:
-        return None
-    return float(np.interp(eps, s, t))
-
-
 def specimen_sheet(spec, setup: TensileSetup):
     """The specimen's spheres and its dimensions [mm]."""
     p, w = spec.pitch_mm, spec.rib_width_mm
@@ -140,7 +132,7 @@ def tensile_test(name, params=None, setup=TensileSetup(), stop_strain=None, csv_
     v = setup.strain_rate_per_s * L0
     x0 = {i: O.bodies[i].state.pos[0] for i in moving}
     dims.update(n_bonds=n_bonds, clamp_speed_m_s=v, strain_rate_per_s=setup.strain_rate_per_s, n_gripped=len(fixed) + len(moving))
-    strain, tension, gaps = [], [], []
+    rows = []
     end = stop_strain if stop_strain is not None else setup.max_strain
     fh = None
     if csv_path:
@@ -170,9 +162,8 @@ def tensile_test(name, params=None, setup=TensileSetup(), stop_strain=None, csv_
             f_moving = -sum(O.forces.f(i, True)[0] for i in moving)
             t = 0.5 * (f_fixed + f_moving) / W / 1e3
             broken = law.brokenInTension + law.brokenInShear
-            strain.append(eps)
-            tension.append(t)
-            gaps.append(abs(f_fixed - f_moving) / W / 1e3)
+            rows.append(dict(strain=eps, tension_kN_per_m=t, fixed_clamp_kN_per_m=f_fixed / W / 1e3,
+                             moving_clamp_kN_per_m=f_moving / W / 1e3))
             if fh:
                 fh.write(f"{eps:.6f},{t:.6f},{f_fixed / W / 1e3:.6f},{f_moving / W / 1e3:.6f},{broken}\n")
                 fh.flush()
@@ -190,14 +181,14 @@ def tensile_test(name, params=None, setup=TensileSetup(), stop_strain=None, csv_
     finally:
         if fh:
             fh.close()
+    strain, tension = [r["strain"] for r in rows], [r["tension_kN_per_m"] for r in rows]
     res = TensileResult(spec.name, params.pb_kn_Pa_m, strain, tension, dims, time.time() - t0, O.iter, failed,
                         law.brokenInTension + law.brokenInShear)
-    res.tension_at_2pct_kN_per_m = tension_at(strain, tension, 0.02)
-    res.tension_at_5pct_kN_per_m = tension_at(strain, tension, 0.05)
-    if tension:
-        k = int(np.argmax(tension))
-        res.ultimate_kN_per_m, res.strain_at_ultimate = (tension[k], strain[k]) if failed else (None, None)
-        res.clamp_force_mismatch = max(gaps[:k + 1]) / tension[k] if tension[k] > 0 else 0.0
+    if rows:
+        f = records.tensile_figures(rows)
+        res.tension_at_2pct_kN_per_m, res.tension_at_5pct_kN_per_m = f["tension_at_2pct_kN_per_m"], f["tension_at_5pct_kN_per_m"]
+        res.ultimate_kN_per_m, res.strain_at_ultimate = (f["peak_kN_per_m"], f["strain_at_peak"]) if failed else (None, None)
+        res.clamp_force_mismatch = f["clamp_force_mismatch"]
     dims["timestep_s"] = O.dt
     return res
 
