@@ -28,8 +28,8 @@ CLASSES = ("coarse-coarse", "coarse-fine", "fine-fine")
 def contact_classes(run_dir):
     state = RunFolder(run_dir).read_state()
     sb.load_scene(os.path.join(run_dir, "checkpoint.yade.gz"))
-    d50 = state["d50_m"]
-    fine = {c: d < d50 for c, d in zip(state["clump_ids"], state["sizes_m"])}
+    d50 = state.d50_m
+    fine = {c: d < d50 for c, d in zip(state.clump_ids, state.sizes_m)}
     count = dict.fromkeys(CLASSES, 0)
     force = dict.fromkeys(CLASSES, 0.0)
     z = dict.fromkeys(fine, 0)
@@ -57,7 +57,7 @@ def contact_classes(run_dir):
         if np.any(slab == k):
             mean[k] = vel[slab == k].mean(axis=0)
     fluct = dict(zip(ids, np.linalg.norm(vel - mean[slab], axis=1)))
-    out = dict(iteration=O.iter, shear_displacement_mm=state["recorder"]["last_m"] * 1e3,
+    out = dict(iteration=O.iter, shear_displacement_mm=state.recorder["last_m"] * 1e3,
                contacts=count, normal_force_N=force, grains={})
     for label, is_fine in (("fine", True), ("coarse", False)):
         ids = [c for c in fine if fine[c] == is_fine]

@@ -15,7 +15,7 @@ import time
 from yade import O
 from yade.wrapper import Ig2_Box_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeomNoIncrement, InteractionLoop
 
-from yade_geogrid.procedures import shearbox as sb
+from yade_geogrid.procedures import shearbox as sb, shearing
 
 
 def use(cls):
@@ -30,8 +30,8 @@ def use(cls):
 def main(path, rounds=5, steps=200):
     box = sb.load_scene(path)
     servo = sb.find_servo()
-    v = sb.quasi_static_velocity(2350.0, servo.targetStress)
-    sb.shear_engines(servo, v, damping=0.0)
+    v = shearing.quasi_static_velocity(2350.0, servo.targetStress)
+    shearing.shear_engines(servo, v, damping=0.0)
     sb.set_shear_velocity(box, v)
     O.run(steps, True)
     pair = [("YADE's Ig2_Sphere_Sphere_ScGeom", Ig2_Sphere_Sphere_ScGeom),

@@ -29,6 +29,9 @@ here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, here)
 from throughput import check_args, run_case  # noqa: E402
 
+sys.path.insert(0, os.path.join(here, "..", "py"))
+from yade_geogrid.analysis.run_folder import RunFolder  # noqa: E402  (the standard library only)
+
 FULL_CORES = 1.8     # probe speed-up at or above which the two CPUs counted as two full cores
 ONE_CORE_SLACK = 1.1  # a 1-thread block counts as clean when the probe's 1-thread time is within this of its best
 
@@ -90,8 +93,7 @@ def main():
     a = ap.parse_args()
     check_args(a, ("rounds", "steps", "blocks"))
     os.makedirs(a.out, exist_ok=True)
-    with open(os.path.join(a.sample, "state.json")) as fh:
-        density = json.load(fh)["density_kg_m3"]
+    density = RunFolder(a.sample).read_state().density_kg_m3
     path, scene = os.path.join(a.out, "omp_speedup.json"), os.path.join(a.out, "consolidated.yade.gz")
     runs = json.load(open(path))["runs"] if os.path.exists(path) else []
     if not os.path.exists(scene + ".json"):

@@ -56,11 +56,11 @@ def run_figures(d, upto=records.EPS_N_AT):
     it = np.array([r["iteration"] for r in rows])
     within = es <= upto + records.STRAIN_TOLERANCE   # the steps and seconds to the shear compared (seconds: in proportion to the steps)
     steps = int(it[within][-1] - it[0])
-    seconds = float(state.get("seconds", math.nan)) * steps / max(1, int(it[-1] - it[0]))
+    seconds = float(state.seconds) * steps / max(1, int(it[-1] - it[0]))
     return dict(dir=d, reached=figs["final_shear_strain"], mean_stress_ratio_2_10=figs["mean_stress_ratio_2_10"],
                 normal_strain_at_10=figs["normal_strain_at_10pct"],
                 mean_grain_contacts=records.mean_grain_contacts(records.read_csv(os.path.join(d, "fabric.csv")), upto),
-                steps=steps, seconds=seconds, seed=state.get("case", {}).get("seed"))
+                steps=steps, seconds=seconds, seed=state.case.get("seed"))
 
 
 def mean_interval(values):

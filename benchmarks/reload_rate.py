@@ -8,7 +8,7 @@ Run:  scripts/yade -j2 -n -x benchmarks/reload_rate.py DIR [blocks] [steps] [blo
       scripts/geogrid shear --grid none --preset quick --seed 1 --distance 1 --checkpoint-mm 0.5 --out DIR);
       default 40 blocks of 1000 steps, then 8 after the reload.
 The moving half is sheared at the run's own velocity with the campaign's servo settings for
-the shear (shearbox.shear_engines); the recorders' Python callbacks are left out. Prints ms
+the shear (shearing.shear_engines); the recorders' Python callbacks are left out. Prints ms
 per step, the interactions and contacts, and the moving half's position after each block.
 """
 import os
@@ -18,7 +18,7 @@ import time
 from yade import O
 from yade.wrapper import PyRunner
 
-from yade_geogrid.procedures import shearbox as sb
+from yade_geogrid.procedures import shearbox as sb, shearing
 from yade_geogrid.runs import direct_shear
 from yade_geogrid.analysis.run_folder import RunFolder
 
@@ -27,14 +27,14 @@ blocks = int(sys.argv[2]) if len(sys.argv) > 2 else 40
 steps = int(sys.argv[3]) if len(sys.argv) > 3 else 1000
 blocks_after = int(sys.argv[4]) if len(sys.argv) > 4 else 8
 state = RunFolder(run_dir).read_state()
-case = direct_shear.ShearCase(**state["case"])
-velocity = direct_shear.shear_velocity(case, state["density_kg_m3"])
+case = direct_shear.ShearCase(**state.case)
+velocity = direct_shear.shear_velocity(case, state.density_kg_m3)
 box = sb.load_scene(os.path.join(run_dir, "checkpoint.yade.gz"))
 
 
 def set_up():
     O.engines = [e for e in O.engines if not isinstance(e, PyRunner)]
-    sb.shear_engines(sb.find_servo(), velocity, case.servo_integral_steps)
+    shearing.shear_engines(sb.find_servo(), velocity, case.servo_integral_steps)
     sb.set_shear_velocity(box, velocity)
 
 

@@ -17,7 +17,7 @@ here = os.path.dirname(os.path.abspath(sys.argv[0]))   # (under yade -x, __file_
 sys.path.insert(0, os.path.join(here, "..", "tests", "py"))
 from test_subballast import SMALL, SMALL_BOX  # noqa: E402  (the tests' 60 mm box)
 
-from yade_geogrid.procedures import shearbox as sb  # noqa: E402
+from yade_geogrid.analysis import records  # noqa: E402
 from yade_geogrid.runs import direct_shear  # noqa: E402
 
 distance_mm = float(sys.argv[1]) if len(sys.argv) > 1 else 1.5
@@ -35,7 +35,7 @@ for v in velocities:
                                   velocity_m_s=v, checkpoint_mm=1.0)
         t = time.time()
         direct_shear.run_shear(case, run_dir, preset=SMALL, geometry=SMALL_BOX, progress=False)
-        rows = sb.read_record(os.path.join(run_dir, "results.csv"))[1:]
+        rows = records.read_csv(os.path.join(run_dir, "results.csv"))[1:]
         cells = "  ".join(f"{r['shear_displacement_mm']:.1f} mm: {r['stress_ratio']:.3f} (rise "
                           f"{-r['plate_displacement_mm']:.3f} mm, sigma_n {r['normal_stress_kPa']:.2f} kPa)"
                           for r in rows)

@@ -6,7 +6,7 @@ since the previous one); prints tau/sigma_n, the plate's rise and sigma_n per ro
 
 Run:  scripts/yade -j1 -n -x benchmarks/shear_rate_quick.py DIR [distance_mm] [velocities] [sigma_n_Pa] [integral_steps]
       e.g. DIR 1.0 0.017,0.0085,0.00425 6700 400  (the default; ~10 / 20 / 40 min per mm at 1 thread)
-integral_steps: the servo's integral part during the shear (shearbox.shear's integral_steps,
+integral_steps: the servo's integral part during the shear (shearing.shear's integral_steps,
 NormalStressServo.integralSteps; 400 by default, as the campaign).
 """
 import os
@@ -14,7 +14,7 @@ import sys
 import tempfile
 import time
 
-from yade_geogrid.procedures import shearbox as sb, subballast
+from yade_geogrid.procedures import shearing, subballast
 from yade_geogrid.runs import direct_shear
 from yade_geogrid.analysis.run_folder import RunFolder
 
@@ -30,17 +30,17 @@ if not (distance_mm > 0 and all(v > 0 for v in velocities) and sigma_n > 0 and i
     sys.exit(f"shear_rate_quick.py: distance {distance_mm} mm, velocities {velocities} m/s, sigma_n {sigma_n} Pa, "
              f"integral_steps {integral_steps}: expected distance, velocities and sigma_n > 0, integral_steps >= 0")
 state = RunFolder(src).read_state()
-p = subballast.preset(state["case"]["preset"])
+p = subballast.preset(state.case["preset"])
 out = tempfile.mkdtemp(prefix="shear_rate_quick_")
 print(f"rate series on {src}: {distance_mm} mm at {velocities} m/s, {sigma_n / 1e3:g} kPa, shear damping "
       f"{p.shear_damping}, servo integral over {integral_steps:g} steps; records in {out}", flush=True)
 for v in velocities:
     box, servo = direct_shear.consolidate_prepared(src, state, sigma_n, p, progress=False)
     path = os.path.join(out, f"v{v:g}.csv")
-    rec = sb.ShearRecorder(box=box, servo=servo, path=path, target_stress_Pa=sigma_n, every_m=0.25e-3)
+    rec = shearing.ShearRecorder(box=box, servo=servo, path=path, target_stress_Pa=sigma_n, every_m=0.25e-3)
     rec(force=True)
     t = time.time()
-    run = sb.shear(box, servo, v, distance_mm * 1e-3, path, state["d50_m"], state["density_kg_m3"], progress=False,
+    run = shearing.shear(box, servo, v, distance_mm * 1e-3, path, state.d50_m, state.density_kg_m3, progress=False,
                    recorder=rec, damping=p.shear_damping, integral_steps=integral_steps)
     rows = "  ".join(f"{r['shear_displacement_mm']:.2f}: {r['stress_ratio']:.3f} / {-r['plate_displacement_mm']:.3f} / "
                      f"{r['normal_stress_kPa']:.2f}" for r in run.rows[1:])

@@ -12,7 +12,7 @@ import tempfile
 from yade import O
 
 from yade_geogrid.scene import materials
-from yade_geogrid.procedures import shearbox as sb
+from yade_geogrid.procedures import shearbox as sb, shearing
 
 v = float(sys.argv[1]) if len(sys.argv) > 1 else 0.01
 params = materials.SUBBALLAST.replace(kn_N_m=1e7, ks_N_m=5e6, density_kg_m3=2350 * 100)
@@ -23,7 +23,7 @@ O.engines = sb.engines(box, servo, damping=0.2, gravity=(0, 0, 0))
 O.dt = 1e-6
 sb.consolidate(box, servo)
 csv_path = os.path.join(tempfile.mkdtemp(), "shear.csv")
-run = sb.shear(box, servo, v, 1.0e-3, csv_path, d50_m=5e-3, density_kg_m3=params.density_kg_m3,
+run = shearing.shear(box, servo, v, 1.0e-3, csv_path, d50_m=5e-3, density_kg_m3=params.density_kg_m3,
                record_every_m=0.25e-3, progress=False)
 for r in run.rows:
     print(f"{r['shear_displacement_mm']:.2f} mm  sigma_n {r['normal_stress_kPa']:.1f} kPa  tau/sigma_n "

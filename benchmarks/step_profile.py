@@ -63,7 +63,7 @@ def main():
     for d in a.sample:
         name = os.path.basename(os.path.normpath(d))
         state = RunFolder(d).read_state()
-        stacks = [s for s in STACKS if not (s == "yade" and state["grid_ids"])]
+        stacks = [s for s in STACKS if not (s == "yade" and state.grid_ids)]
         scene = os.path.join(a.out, f"consolidated_{name}.yade.gz")
         for t in threads:
             for k in range(a.rounds):
@@ -77,7 +77,7 @@ def main():
                         print(f"consolidating {d} to 6.7 kPa -> {scene}", flush=True)
                         run_case("consolidate", dict(sample=d, out=scene), max(threads))
                     r = run_case("shear-quick", dict(scene=scene, sample=d, steps=a.steps, blocks=a.blocks, warmup=100,
-                                                     density_kg_m3=state["density_kg_m3"], perf=not a.no_perf,
+                                                     density_kg_m3=state.density_kg_m3, perf=not a.no_perf,
                                                      **STACKS[stack]), t)
                     r.update(key=key, sample=name, stack_name=stack, round=k)
                     results.append(r)

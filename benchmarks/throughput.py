@@ -147,7 +147,7 @@ def main():
         for k in range(a.rounds):
             for stack in (order if k % 2 == 0 else order[::-1]):
                 run(results, "shear-quick", dict(scene=scene, sample=a.sample, stack=stack, steps=a.steps,
-                                                 density_kg_m3=state["density_kg_m3"], round=k, **common), t)
+                                                 density_kg_m3=state.density_kg_m3, round=k, **common), t)
     for r in radii:
         for stack in ("yade", "package"):
             run(scaling, "hexa", dict(radius_m=r, stack=stack, steps=max(20, int(n("hexa") * (r / 4e-3) ** 3)), **common), 1)

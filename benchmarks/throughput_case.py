@@ -204,7 +204,7 @@ def hexa_scene(radius_m):
     cost-per-step scaling."""
     from yade import pack
     from yade_geogrid.scene import materials
-    from yade_geogrid.procedures import shearbox as sb, subballast
+    from yade_geogrid.procedures import shearbox as sb, shearing, subballast
     g = sb.BoxGeometry()
     f = subballast.preset("quick").stiffness_factor
     params = materials.SUBBALLAST.replace(kn_N_m=materials.SUBBALLAST.kn_N_m * f, ks_N_m=materials.SUBBALLAST.ks_N_m * f)
@@ -221,7 +221,7 @@ def hexa_scene(radius_m):
     O.bodies.append(sp)
     servo = sb.normal_stress_servo(box, 6.7e3)
     O.engines = sb.engines(box, servo, damping=0.7)
-    sb.set_shear_velocity(box, sb.quasi_static_velocity(params.density_kg_m3, 6.7e3))
+    sb.set_shear_velocity(box, shearing.quasi_static_velocity(params.density_kg_m3, 6.7e3))
     return box
 
 
@@ -245,24 +245,24 @@ def main(case, args):
         info["source"] = ("YADE examples/DEM2020Benchmark/Case2_rotating_drum_openmp.py, unchanged up to its run loop; "
                           "drum and particle files generated (drum_inputs)")
     elif case == "consolidate":
-        from yade_geogrid.procedures import shearbox as sb, subballast
+        from yade_geogrid.procedures import shearbox as sb, shearing, subballast
         from yade_geogrid.runs import direct_shear
         state = RunFolder(args["sample"]).read_state()
-        box, servo = direct_shear.consolidate_prepared(args["sample"], state, 6.7e3, subballast.preset(state["case"]["preset"]),
+        box, servo = direct_shear.consolidate_prepared(args["sample"], state, 6.7e3, subballast.preset(state.case["preset"]),
                                                    progress=False)
         sb.save_scene(box, args["out"])
         print("RESULT " + json.dumps(dict(case=case, iter=O.iter, dt=O.dt)), flush=True)
         os._exit(0)
     elif case == "shear-quick":
-        from yade_geogrid.procedures import shearbox as sb, subballast
+        from yade_geogrid.procedures import shearbox as sb, shearing, subballast
         from yade_geogrid.runs import direct_shear
         with open(os.path.join(args["sample"], "state.json")) as fh:
             preset = subballast.preset(json.load(fh)["case"]["preset"])
         box = sb.load_scene(args["scene"])
         servo = sb.find_servo()
-        v = sb.quasi_static_velocity(args["density_kg_m3"], servo.targetStress, preset.shear_inertial_number)
-        # the engines of the campaign's shear (direct_shear.run_shear -> shearbox.shear)
-        sb.shear_engines(servo, v, damping=preset.shear_damping)
+        v = shearing.quasi_static_velocity(args["density_kg_m3"], servo.targetStress, preset.shear_inertial_number)
+        # the engines of the campaign's shear (direct_shear.run_shear -> shearing.shear)
+        shearing.shear_engines(servo, v, damping=preset.shear_damping)
         direct_shear.add_fabric_recorder(box, os.path.join(tempfile.mkdtemp(), "fabric.csv"), v)
         sb.set_shear_velocity(box, v)
         if args["stack"] == "yade":

@@ -16,7 +16,7 @@ from yade import O
 
 from yade_geogrid.analysis import plots
 from yade_geogrid.scene import materials
-from yade_geogrid.procedures import shearbox as sb
+from yade_geogrid.procedures import shearbox as sb, shearing
 
 out = sys.argv[1] if len(sys.argv) > 1 else os.path.join("out", "spheres-20kPa")
 os.makedirs(out, exist_ok=True)
@@ -38,7 +38,7 @@ steps = sb.consolidate(box, servo, progress=lambda i, s, u: print(f"  step {i}  
 print(f"consolidated in {steps} steps, {time.time() - t0:.0f} s; sample height {box.plate_bottom_z() * 1e3:.1f} mm",
       flush=True)
 servo.maxVelocity = 0.05
-run = sb.shear(box, servo, velocity_m_s=0.02, distance_m=0.030, csv_path=csv_path, d50_m=0.020,
+run = shearing.shear(box, servo, velocity_m_s=0.02, distance_m=0.030, csv_path=csv_path, d50_m=0.020,
                density_kg_m3=params.density_kg_m3)
 png = plots.shear_curves([(csv_path, "spheres, 20 kPa")], os.path.join(out, "shear.png"),
                          title="Direct shear of frictional spheres, $\\sigma_n$ = 20 kPa")

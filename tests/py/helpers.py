@@ -3,7 +3,6 @@ import math
 
 from yade import O, utils
 from yade_geogrid.scene import bonds, materials
-from yade_geogrid.procedures import shearbox
 
 
 def two_spheres(r1=1e-3, r2=1e-3, gap=0.0, params=materials.GEOGRID, dt_factor=0.1):
@@ -53,6 +52,6 @@ def rotate_rigidly(ids, axis, angle, steps, center=(0, 0, 0)):
                 s.vel, s.angVel = (0, 0, 0), (0, 0, 0)
         done[0] += 1
 
-    bonds.insert_before_integrator(shearbox.pyrunner(set_velocities, 1))
+    bonds.insert_before_integrator(bonds.pyrunner(set_velocities, 1))
     O.run(steps + 1, True)
     O.engines = O.engines[:-2] + [O.engines[-1]]

@@ -1,6 +1,5 @@
 """The shear test end to end on a tiny reinforced sample, interrupted and resumed; the
 campaign's table and report."""
-import json
 import math
 import os
 
@@ -8,7 +7,7 @@ import pytest
 
 from yade_geogrid.analysis import records, report
 from yade_geogrid.scene import masks
-from yade_geogrid.procedures import shearbox as sb
+from yade_geogrid.procedures import shearbox as sb, shearing
 from yade_geogrid.runs import campaign, direct_shear
 from yade_geogrid.analysis.run_folder import RunFolder
 
@@ -31,8 +30,8 @@ def tiny_run(tmp_path_factory):
 def test_interrupted_run_stops_at_a_checkpoint_and_resumes(tiny_run):
     root, out, first, interrupted, summary = tiny_run
     assert first is None
-    assert interrupted["checkpoint"] and 0.9e-3 <= interrupted["recorder"]["next_m"] - 1e-3 <= 1.1e-3
-    rows = sb.read_record(os.path.join(out, "results.csv"))
+    assert interrupted.checkpoint and 0.9e-3 <= interrupted.recorder["next_m"] - 1e-3 <= 1.1e-3
+    rows = records.read_csv(os.path.join(out, "results.csv"))
     mm = [r["shear_displacement_mm"] for r in rows]
     assert mm == sorted(mm) and len(set(round(m) for m in mm)) == len(mm)        # no row twice
     assert mm[0] == pytest.approx(0.0, abs=1e-9) and mm[-1] == pytest.approx(3.0, abs=0.05)
@@ -44,11 +43,10 @@ def test_summary_keys_ranges_and_files(tiny_run):
               "n_clumps", "n_grid_spheres", "seconds"):
         assert k in summary
     assert 0 < summary["peak_stress_ratio"] < math.inf
-    rows = sb.read_record(os.path.join(out, "results.csv"))
+    rows = records.read_csv(os.path.join(out, "results.csv"))
     assert summary["shear_strain_at_peak"] in [r["shear_strain"] for r in rows]     # the peak is a recorded row
     assert summary["peak_stress_ratio"] == max(r["stress_ratio"] for r in rows)     # ... and the column's maximum
     assert len(rows) == 4 and all(r["iteration"] < q["iteration"] for r, q in zip(rows, rows[1:]))   # 0, 1, 2, 3 mm
-    from yade_geogrid.analysis import records
     fabric = records.read_csv(os.path.join(out, "fabric.csv"))
     eps = [r["shear_strain"] for r in fabric]
     assert len(fabric) >= 4 and eps == sorted(eps) and eps[-1] <= 0.003 / SMALL_BOX.length_m + 1e-3
@@ -58,7 +56,7 @@ def test_summary_keys_ranges_and_files(tiny_run):
     assert summary["n_clumps"] > 100 and summary["n_grid_spheres"] > 100
     d50 = SMALL.curve.size_at(50) / 1e3
     assert summary["max_inertial_number"] == pytest.approx(
-        sb.inertial_number(0.2, d50, SMALL.params.density_kg_m3, 6.7e3, band_thickness_d50=summary["shear_band_m"] / d50),
+        shearing.inertial_number(0.2, d50, SMALL.params.density_kg_m3, 6.7e3, band_thickness_d50=summary["shear_band_m"] / d50),
         rel=1e-6)
     assert summary["seconds"] > 0
     s = summary["sample"]
@@ -171,10 +169,10 @@ def test_the_servo_integral_window_reaches_the_shear_and_old_runs_read_as_the_de
     # a state saved before the field existed is read with its default (400), so it is not
     # taken for this case's run (100): refused before any step
     state = RunFolder(out).read_state()
-    del state["case"]["servo_integral_steps"]
+    del state.case["servo_integral_steps"]
     old = tmp_path / "old"
     old.mkdir()
-    (old / "state.json").write_text(json.dumps(state))
+    RunFolder(str(old)).save_state(state)
     with pytest.raises(ValueError, match="'servo_integral_steps': 400"):
         direct_shear.run_shear(CASE, str(old), preset=SMALL, geometry=SMALL_BOX, progress=False)
 
@@ -236,16 +234,16 @@ def test_shear_velocity_is_the_cases_or_the_presets_inertial_numbers():
     assert direct_shear.shear_velocity(direct_shear.ShearCase(velocity_m_s=0.2), 2350.0) == 0.2
     i = direct_shear.subballast.preset("quick").shear_inertial_number
     v = direct_shear.shear_velocity(direct_shear.ShearCase(), 2350.0)
-    assert sb.inertial_number(v, 0.02, 2350.0, 6.7e3) == pytest.approx(i, rel=1e-12)   # any d50: band of 10 d50
+    assert shearing.inertial_number(v, 0.02, 2350.0, 6.7e3) == pytest.approx(i, rel=1e-12)   # any d50: band of 10 d50
     assert direct_shear.shear_velocity(direct_shear.ShearCase(), 2350.0, preset=SMALL) == pytest.approx(
-        sb.quasi_static_velocity(2350.0, 6.7e3, SMALL.shear_inertial_number), rel=1e-12)
+        shearing.quasi_static_velocity(2350.0, 6.7e3, SMALL.shear_inertial_number), rel=1e-12)
     # over a band capped at the sample's height: I of the velocity over that band is the preset's
     v = direct_shear.shear_velocity(direct_shear.ShearCase(), 2350.0, d50_m=0.024, sample_height_m=0.186)
     assert direct_shear.shear_band_m(0.024, 0.186) == 0.186 and direct_shear.shear_band_m(0.01, 0.186) == pytest.approx(0.1)
-    assert sb.inertial_number(v, 0.024, 2350.0, 6.7e3, band_thickness_d50=0.186 / 0.024) == pytest.approx(i, rel=1e-12)
+    assert shearing.inertial_number(v, 0.024, 2350.0, 6.7e3, band_thickness_d50=0.186 / 0.024) == pytest.approx(i, rel=1e-12)
     # a case's own inertial number
     v = direct_shear.shear_velocity(direct_shear.ShearCase(inertial_number=4e-3), 2350.0)
-    assert sb.inertial_number(v, 0.02, 2350.0, 6.7e3) == pytest.approx(4e-3, rel=1e-12)
+    assert shearing.inertial_number(v, 0.02, 2350.0, 6.7e3) == pytest.approx(4e-3, rel=1e-12)
 
 
 def test_bad_cases_are_refused():

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from yade_geogrid.geometry import packing
-from yade_geogrid.procedures import shearbox as sb
+from yade_geogrid.procedures import shearbox as sb, shearing
 from yade_geogrid.runs import estimate
 
 from test_subballast import SMALL
@@ -66,6 +66,6 @@ def test_bad_sub_volumes_are_refused():
 
 
 def test_the_velocity_is_the_presets_inertial_number_at_a_shear_cases_normal_stress(reports):
-    v = sb.quasi_static_velocity(PRESET.params.density_kg_m3, 6.7e3, PRESET.shear_inertial_number)
+    v = shearing.quasi_static_velocity(PRESET.params.density_kg_m3, 6.7e3, PRESET.shear_inertial_number)
     for r in reports.values():
         assert r["quasi_static_shear_velocity_m_s"] == pytest.approx(v, rel=1e-12)

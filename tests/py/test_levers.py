@@ -3,15 +3,15 @@ number, the small grains' mass scaling with their weight kept true, the contact 
 the shear band, and the store of prepared samples through which tests differing only in
 their levers shear the same grains; a test resumed from its checkpoint goes on with them."""
 import dataclasses
-import json
 import os
 
 import pytest
 from yade import O, utils
 from yade.wrapper import TrueWeight
 
+from yade_geogrid.analysis.run_folder import RunFolder
 from yade_geogrid.scene import bonds, levers, materials
-from yade_geogrid.procedures import shearbox as sb, subballast as sbl
+from yade_geogrid.procedures import shearbox as sb, shearing, subballast as sbl
 from yade_geogrid.runs import direct_shear
 
 from test_subballast import SMALL, SMALL_BOX
@@ -32,8 +32,7 @@ def runs(tmp_path_factory):
     out = os.path.join(root, "levers")
     first = direct_shear.run_shear(LEVERS, out, preset=SMALL, geometry=SMALL_BOX, progress=False, samples_dir=store,
                                stop_after_m=0.001)
-    with open(os.path.join(out, "state.json")) as fh:
-        state = json.load(fh)
+    state = RunFolder(out).read_state()
     # what the checkpoint holds, as the resumed run loads it
     sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
     resumed = scene_levers(state)
@@ -52,7 +51,7 @@ def scene_levers(state):
 
 def test_tests_differing_in_levers_shear_the_same_prepared_sample(runs):
     root, store, plain, first, state, resumed, summary = runs
-    assert state["sample_from_store"] == os.path.join(store, direct_shear.sample_key(LEVERS, SMALL))
+    assert state.sample_from_store == os.path.join(store, direct_shear.sample_key(LEVERS, SMALL))
     with open(os.path.join(root, "plain", "prepared.yade.gz"), "rb") as a, \
             open(os.path.join(root, "levers", "prepared.yade.gz"), "rb") as b:
         assert a.read() == b.read()
@@ -62,7 +61,7 @@ def test_tests_differing_in_levers_shear_the_same_prepared_sample(runs):
 def test_stiffness_number_sets_every_grain_contact(runs):
     root, store, plain, first, state, resumed, summary = runs
     lev = summary["levers"]
-    d50 = state["d50_m"]
+    d50 = state.d50_m
     # kappa x sigma_n x d50 for a grain-grain contact, to rounding
     assert lev["grain_contact_kn_N_m"] == pytest.approx(KAPPA * 6.7e3 * d50, rel=1e-12)
     assert lev["stiffness_number_at_normal_stress"] == pytest.approx(KAPPA, rel=1e-12)
@@ -82,21 +81,21 @@ def test_a_resumed_test_goes_on_with_its_levers(runs):
 def test_mass_scaling_of_the_finer_grains_only(runs):
     root, store, plain, first, state, resumed, summary = runs
     lev = summary["levers"]
-    finer = [d for d in state["sizes_m"] if d < state["d50_m"]]
+    finer = [d for d in state.sizes_m if d < state.d50_m]
     assert lev["mass_scaled_grains"] == len(finer)
     # d50 passes half the mass: the scaled grains are about half the sample's mass (the
     # sample follows its curve within a few %, test_subballast)
     assert lev["mass_scaled_share_of_mass"] == pytest.approx(0.5, abs=0.05)
-    assert lev["max_mass_scale"] == pytest.approx(max((state["d50_m"] / d) ** 3 for d in finer), rel=1e-12)
+    assert lev["max_mass_scale"] == pytest.approx(max((state.d50_m / d) ** 3 for d in finer), rel=1e-12)
 
 
 def test_shear_band_is_the_sample_height_when_10_d50_exceed_it(runs):
     root, store, plain, first, state, resumed, summary = runs
-    h = state["sample"]["sample_height_m"]
-    assert summary["shear_band_m"] == pytest.approx(min(10 * state["d50_m"], h))
+    h = state.sample["sample_height_m"]
+    assert summary["shear_band_m"] == pytest.approx(min(10 * state.d50_m, h))
     assert summary["max_inertial_number"] == pytest.approx(
-        sb.inertial_number(0.2, state["d50_m"], state["density_kg_m3"], 6.7e3,
-                           band_thickness_d50=summary["shear_band_m"] / state["d50_m"]), rel=1e-9)
+        shearing.inertial_number(0.2, state.d50_m, state.density_kg_m3, 6.7e3,
+                           band_thickness_d50=summary["shear_band_m"] / state.d50_m), rel=1e-9)
 
 
 def test_true_weight_keeps_a_scaled_grain_at_its_true_weight():
@@ -193,9 +192,8 @@ def test_a_presets_levers_act_in_its_preparation_and_a_case_can_undo_its_mass_sc
     sb.load_scene(str(tmp_path / "keep" / "prepared.yade.gz"))
     tw = levers.small_grain_true_weight()
     assert tw is not None and len(tw.ids) == sample["mass_scaled_grains"]
-    with open(str(tmp_path / "keep" / "state.json")) as fh:
-        state = json.load(fh)
-    sizes = dict(zip(state["clump_ids"], state["sizes_m"]))
+    state = RunFolder(str(tmp_path / "keep")).read_state()
+    sizes = dict(zip(state.clump_ids, state.sizes_m))
     for c, m in zip(tw.ids, tw.trueMasses):
         assert O.bodies[c].state.mass == pytest.approx(m * (d50 / sizes[c]) ** 3, rel=1e-12)
     true = dict(zip(tw.ids, tw.trueMasses))

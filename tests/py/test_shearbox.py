@@ -15,8 +15,9 @@ import pytest
 from yade import O
 from yade.wrapper import NormalStressServo
 
+from yade_geogrid.analysis import records
 from yade_geogrid.scene import bonds, materials
-from yade_geogrid.procedures import shearbox as sb
+from yade_geogrid.procedures import shearbox as sb, shearing
 
 TARGET = 20e3
 GEOM = sb.BoxGeometry(length_m=0.05, width_m=0.05, height_m=0.03, headroom_m=0.07)
@@ -80,7 +81,7 @@ def test_plate_is_stable_from_first_contact(consolidated):
         if watch["loaded"] and not servo.touching:
             watch["lost"] += 1
 
-    bonds.insert_before_integrator(sb.pyrunner(monitor, 1))
+    bonds.insert_before_integrator(bonds.pyrunner(monitor, 1))
     O.run(40000, True)
     print(f"re-approach: peak {watch['peak'] / TARGET:.3f} x target, steps without contact once loaded: "
           f"{watch['lost']}, final {servo.measuredStress / TARGET:.3f} x target")
@@ -105,9 +106,9 @@ def test_servo_holds_during_shear_and_the_box_balances(consolidated, tmp_path):
     box, servo = load(consolidated[0])
     servo.maxVelocity = 0.05
     out = str(tmp_path / "shear.csv")
-    run = sb.shear(box, servo, 0.001, 1.0e-3, out, d50_m=5e-3, density_kg_m3=PARAMS.density_kg_m3,
+    run = shearing.shear(box, servo, 0.001, 1.0e-3, out, d50_m=5e-3, density_kg_m3=PARAMS.density_kg_m3,
                    record_every_m=0.25e-3, progress=False)
-    rows = sb.read_record(out)
+    rows = records.read_csv(out)
     assert len(rows) == 5 and len(run.rows) == 5
     assert [round(r["shear_displacement_mm"], 1) for r in rows] == [0.0, 0.3, 0.5, 0.8, 1.0]
     # the servo holds the target within 2 % (mean over the shear, each row a mean itself)
@@ -115,7 +116,7 @@ def test_servo_holds_during_shear_and_the_box_balances(consolidated, tmp_path):
     assert mean_sigma == pytest.approx(TARGET / 1e3, rel=0.02)
     assert rows[-1]["stress_ratio"] > 0.1  # it does shear
     # what the progress line shows between rows is the mean so far of the next row
-    rec = sb.ShearRecorder(box=box, servo=servo, path=str(tmp_path / "running.csv"), target_stress_Pa=TARGET,
+    rec = shearing.ShearRecorder(box=box, servo=servo, path=str(tmp_path / "running.csv"), target_stress_Pa=TARGET,
                            every_m=1.0)
     rec(force=True)         # the first row, at the start (as shear() writes it)
     for _ in range(5):
@@ -174,11 +175,11 @@ def test_step_change_of_target_converges_without_large_overshoot(consolidated, i
 def test_record_csv_has_units_and_appends(consolidated, tmp_path):
     box, servo = load(consolidated[0])
     out = str(tmp_path / "rec.csv")
-    rec = sb.ShearRecorder(box=box, servo=servo, path=out, target_stress_Pa=TARGET, every_m=1e-3)
+    rec = shearing.ShearRecorder(box=box, servo=servo, path=out, target_stress_Pa=TARGET, every_m=1e-3)
     O.step()
     rec(force=True)
     # a second recorder on the same file (a resumed run) appends rows, not a second header
-    rec2 = sb.ShearRecorder(box=box, servo=servo, path=out, target_stress_Pa=TARGET, every_m=1e-3)
+    rec2 = shearing.ShearRecorder(box=box, servo=servo, path=out, target_stress_Pa=TARGET, every_m=1e-3)
     O.step()
     rec2(force=True)
     with open(out) as fh:
@@ -186,9 +187,9 @@ def test_record_csv_has_units_and_appends(consolidated, tmp_path):
     assert lines[0].startswith("# shear_displacement_mm: horizontal displacement of the moving half, mm")
     assert "normal_strain: plate displacement / initial sample height, compression positive" in lines[0]
     header = next(csv.reader([lines[1]]))
-    assert header == [n for n, _ in sb.RECORD_COLUMNS]
+    assert header == [n for n, _ in shearing.RECORD_COLUMNS]
     assert len(lines) == 4
-    assert len(sb.read_record(out)) == 2
+    assert len(records.read_csv(out)) == 2
     with open(out, "rb") as fh:
         raw = fh.read()
     assert b"\r" not in raw and raw.count(b"\n") == 4     # one line ending (LF) for header and rows alike
@@ -196,8 +197,8 @@ def test_record_csv_has_units_and_appends(consolidated, tmp_path):
 
 def test_inertial_number_formula_and_warning(capsys):
     # I = (v / (10 d50)) d50 sqrt(rho / sigma)
-    assert sb.inertial_number(0.02, 3.3e-3, 2350, 6.7e3) == pytest.approx(0.02 / 10 * math.sqrt(2350 / 6.7e3))
-    assert sb.inertial_number(0.02, 3.3e-3, 2350, 6.7e3, band_thickness_d50=20) == pytest.approx(
+    assert shearing.inertial_number(0.02, 3.3e-3, 2350, 6.7e3) == pytest.approx(0.02 / 10 * math.sqrt(2350 / 6.7e3))
+    assert shearing.inertial_number(0.02, 3.3e-3, 2350, 6.7e3, band_thickness_d50=20) == pytest.approx(
         0.02 / 20 * math.sqrt(2350 / 6.7e3))
 
 
@@ -265,17 +266,17 @@ def test_shear_record_sees_the_forces_with_two_threads(consolidated, tmp_path):
     # container must be synchronised before it is read, or every force reads zero.
     script = tmp_path / "shear2.py"
     script.write_text(
-        "import os, sys\nfrom yade import O\nfrom yade_geogrid.procedures import shearbox as sb\n"
+        "import os, sys\nfrom yade import O\nfrom yade_geogrid.procedures import shearbox as sb, shearing\n"
         f"box = sb.load_scene({consolidated[0]!r})\n"
-        "servo = [e for e in O.engines if e.__class__.__name__ == 'NormalStressServo'][0]\n"
+        "servo = sb.find_servo()\n"
         "servo.maxVelocity = 0.05\nassert O.numThreads == 2, O.numThreads\n"
-        f"run = sb.shear(box, servo, 0.001, 0.5e-3, {str(tmp_path / 'shear.csv')!r}, d50_m=5e-3, "
+        f"run = shearing.shear(box, servo, 0.001, 0.5e-3, {str(tmp_path / 'shear.csv')!r}, d50_m=5e-3, "
         f"density_kg_m3={PARAMS.density_kg_m3}, record_every_m=0.25e-3, progress=False)\n"
         "sys.stdout.flush()\nos._exit(0)\n")
     yade = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "yade")
     r = subprocess.run([yade, "-j2", "-n", "-x", str(script)], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stdout + r.stderr
-    rows = sb.read_record(str(tmp_path / "shear.csv"))
+    rows = records.read_csv(str(tmp_path / "shear.csv"))
     assert len(rows) == 3 and rows[-1]["stress_ratio"] > 0.1
     assert all(r["shear_force_N"] != 0 and r["moving_half_force_N"] != 0 for r in rows[1:])
 
@@ -323,10 +324,10 @@ def test_the_start_ramp_accelerates_uniformly_from_rest(consolidated, tmp_path):
     v, ramp = 0.001, 0.2e-3
     x0, t0 = O.bodies[box.moving[0]].state.pos[0], O.time
     seen = []
-    bonds.insert_before_integrator(sb.pyrunner(
+    bonds.insert_before_integrator(bonds.pyrunner(
         lambda: seen.append((O.bodies[box.moving[0]].state.pos[0] - x0, O.bodies[box.moving[0]].state.vel[0], O.time)),
         5, label="rampProbe"))
-    sb.shear(box, servo, v, 0.3e-3, str(tmp_path / "ramp.csv"), d50_m=5e-3, density_kg_m3=PARAMS.density_kg_m3,
+    shearing.shear(box, servo, v, 0.3e-3, str(tmp_path / "ramp.csv"), d50_m=5e-3, density_kg_m3=PARAMS.density_kg_m3,
              progress=False, ramp_m=ramp)
     on_ramp = [(d, u) for d, u, _ in seen if d < ramp - 1e-12]
     assert len(on_ramp) > 100
@@ -349,7 +350,7 @@ def test_bad_shear_arguments_are_refused_before_any_step(consolidated, tmp_path,
     args = dict(velocity_m_s=0.001, distance_m=1e-3)
     args.update({k: v for k, v in kwargs.items() if k in args})
     with pytest.raises(ValueError, match=value):
-        sb.shear(box, servo, args["velocity_m_s"], args["distance_m"], str(tmp_path / "s.csv"), d50_m=5e-3,
+        shearing.shear(box, servo, args["velocity_m_s"], args["distance_m"], str(tmp_path / "s.csv"), d50_m=5e-3,
                  density_kg_m3=PARAMS.density_kg_m3, progress=False, damping=kwargs.get("damping"),
                  ramp_m=kwargs.get("ramp_m", 0.0))
     assert O.iter == it and not (tmp_path / "s.csv").exists()
@@ -363,8 +364,8 @@ def test_shear_engines_set_servo_and_damping_and_refuse_bad_values(consolidated)
     for kwargs, msg in ((dict(velocity_m_s=-0.01), "shear velocity = -0.01 m/s"),
                         (dict(velocity_m_s=0.01, damping=1.0), "shear damping = 1.0")):
         with pytest.raises(ValueError, match=msg):
-            sb.shear_engines(servo, **kwargs)
+            shearing.shear_engines(servo, **kwargs)
         assert (servo.maxVelocity, newton.damping) == before
     # the plate free to rise up to the shear velocity, and the damping asked for
-    sb.shear_engines(servo, 2.0, damping=0.0)
+    shearing.shear_engines(servo, 2.0, damping=0.0)
     assert (servo.maxVelocity, newton.damping) == (2.0, 0.0)

@@ -9,7 +9,8 @@ from yade import O
 
 from yade_geogrid.geometry import clumps, gradation, packing
 from yade_geogrid.scene import materials
-from yade_geogrid.procedures import preparation, shearbox as sb, subballast as sbl
+from yade_geogrid.procedures import preparation, shearbox as sb, stages, subballast as sbl
+from yade_geogrid.runs.sample import make_sample
 
 
 def one_clump(shape=2, k=None, size=0.02, seed=3, centre=(0.1, 0.2, 0.3)):
@@ -91,7 +92,7 @@ SMALL = dataclasses.replace(sbl.preset("quick"), name="small", curve=gradation.t
 @pytest.fixture(scope="module")
 def small_sample(tmp_path_factory):
     out = tmp_path_factory.mktemp("sample")
-    summary = sbl.make_sample(SMALL, 3, str(out), geometry=SMALL_BOX, progress=False)
+    summary = make_sample(SMALL, 3, str(out), geometry=SMALL_BOX, progress=False)
     return out, summary
 
 
@@ -139,7 +140,7 @@ def test_same_seed_gives_the_same_sample():
     def positions(seed):
         O.reset()
         box = sb.build_box(SMALL_BOX)
-        s = preparation.build_sample(box, SMALL, seed=seed, progress=False, stop_after=preparation.place_grains)
+        s = preparation.build_sample(box, SMALL, seed=seed, progress=False, stop_after=stages.place_grains)
         return np.array([tuple(O.bodies[i].state.pos) for i in s.clump_ids]), s.sizes_m
     a, sa = positions(5)
     b, sb_ = positions(5)
@@ -180,7 +181,7 @@ def test_grains_are_placed_clear_of_an_installed_grid():
     servo = sb.normal_stress_servo(box, 1e3)
     O.engines = sb.engines(box, servo)
     inst = grids.install_in_box(box, "BG1", params=materials.GEOGRID)
-    s = preparation.build_sample(box, SMALL, seed=3, progress=False, stop_after=preparation.place_grains,
+    s = preparation.build_sample(box, SMALL, seed=3, progress=False, stop_after=stages.place_grains,
                                  grid=inst)
     z0, z1 = inst.slab_m
     for cid in s.clump_ids:
@@ -238,7 +239,7 @@ def test_quick_sample_of_seed_4_is_placed(capsys):
     # made before further blocks were drawn); the grain is reported
     O.reset()
     box = sb.build_box()
-    s = preparation.build_sample(box, sbl.preset("quick"), seed=4, stop_after=preparation.place_grains)
+    s = preparation.build_sample(box, sbl.preset("quick"), seed=4, stop_after=stages.place_grains)
     assert "needed 2 x 200 tries" in capsys.readouterr().out
     g = box.geometry
     for cid in s.clump_ids:   # every sphere of every grain inside the box
@@ -260,7 +261,7 @@ def test_an_interrupted_preparation_goes_on_from_its_last_stage(tmp_path):
     ckpt = str(tmp_path)
     box, inst = fresh_box()
     part = preparation.build_sample(box, SMALL, seed=3, progress=False, grid=inst, checkpoint_dir=ckpt,
-                                    stop_after=preparation.remove_guards)      # as if stopped there
+                                    stop_after=stages.remove_guards)      # as if stopped there
     stopped_at, before = O.iter, dict(part.summary)
     assert part.grid.guards == [] and "relax_steps" not in before
     box, inst = fresh_box()                   # a new process: the grid and its guards built anew

@@ -24,7 +24,7 @@ def case_figures(path):
 
 
 def micromechanics_table(runs):
-    """Per group, the micromechanics of its runs' summary.json (micromechanics_summary) as
+    """Per group, the micromechanics of its runs' summary.json (records.micromechanics_figures) as
     {column: (mean, sample standard deviation; nan for one run) or None}: theta_r at eps_s =
     0, 5, 10 %, the layers' mean contact forces at 5 %, a grid's strains at 5 and 10 %. Groups
     without a finished run are left out."""

@@ -1,12 +1,13 @@
 """A shear test's folder and the store of prepared samples, by name, with the standard
-library alone: every file a run writes (RunFolder), its state (state.json, written
+library alone: every file a run writes (RunFolder), its state (RunState, state.json written
 atomically), dropping the rows a run wrote after its last checkpoint, and a store of
 prepared samples that tests differing only in their shear settings share (SampleStore)."""
 import csv
 import json
 import os
 import shutil
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, field, fields
+from typing import Optional
 
 
 def write_json(path, obj, **dump_options):
@@ -21,6 +22,69 @@ def copy_file(src, dst):
     """Copy src to dst atomically (a temporary copy, then renamed)."""
     shutil.copyfile(src, dst + ".tmp")
     os.replace(dst + ".tmp", dst)
+
+
+@dataclass
+class RunState:
+    """How far a shear test has got, and what its later phases need (state.json).
+
+    The prepared sample's part (PREPARED_FIELDS; what a sample store keeps):
+    n_clumps, clump_ids, sizes_m (each clump's sieve size [m]), n_spheres_grains,
+    n_grid_spheres, grid_ids, d50_m [m], density_kg_m3, sample (the preparation's summary),
+    sample_from_store (the store folder it came from, or None).
+    The shear's part: levers (what the quasi-static levers set, as the summary states them),
+    snapshots (the eps_s in % whose snapshot is written), layer_forces (their layers' mean
+    contact forces [N]), shear_band_m, inertial_number, checkpoint (a checkpoint scene to
+    resume from) and recorder (the ShearRecorder's state at it)."""
+    case: dict = field(default_factory=dict)
+    seconds: float = 0.0                  # wall time of every session of the run so far [s]
+    prepared: bool = False
+    n_clumps: int = 0
+    clump_ids: list = field(default_factory=list)
+    sizes_m: list = field(default_factory=list)
+    n_spheres_grains: int = 0
+    n_grid_spheres: int = 0
+    grid_ids: list = field(default_factory=list)
+    d50_m: Optional[float] = None
+    density_kg_m3: Optional[float] = None
+    sample: dict = field(default_factory=dict)
+    sample_from_store: Optional[str] = None
+    levers: dict = field(default_factory=dict)
+    snapshots: list = field(default_factory=list)
+    layer_forces: dict = field(default_factory=dict)
+    shear_band_m: Optional[float] = None
+    inertial_number: Optional[float] = None
+    checkpoint: bool = False
+    recorder: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_dict(cls, d, source="state"):
+        """A RunState from a state.json's dict (keys it lacks take their defaults: a run
+        saved before a field existed). ValueError naming a key that is no field."""
+        unknown = sorted(set(d) - {f.name for f in fields(cls)})
+        if unknown:
+            raise ValueError(f"{source} has keys {unknown} that a run's state does not have: expected only "
+                             f"{[f.name for f in fields(cls)]}")
+        return cls(**d)
+
+    def take_prepared(self, prepared):
+        """Take a prepared sample's part (a dict of PREPARED_FIELDS, as _prepare or a sample
+        store gives it) and mark the run prepared."""
+        unknown = sorted(set(prepared) - set(PREPARED_FIELDS))
+        if unknown:
+            raise ValueError(f"a prepared sample with keys {unknown}: expected only {list(PREPARED_FIELDS)}")
+        for k, v in prepared.items():
+            setattr(self, k, v)
+        self.prepared = True
+
+    def to_dict(self):
+        return asdict(self)
+
+
+#: the state's lists of body ids and sizes (a full-size sample's: megabytes), left out of a copy
+ID_LISTS = ("clump_ids", "grid_ids", "sizes_m")
+PREPARED_FIELDS = ("n_clumps", "clump_ids", "sizes_m", "n_spheres_grains", "n_grid_spheres", "grid_ids", "d50_m",
+                   "density_kg_m3", "sample", "sample_from_store")
 
 
 def _named(name):
@@ -57,19 +121,38 @@ class RunFolder:
     def paraview_prefix(self, pct):
         return self.file(f"paraview_{pct}")
 
-    def read_state(self):
-        """The run's state (state.json), {} when it has none yet."""
-        if not os.path.exists(self.state_json):
-            return {}
-        with open(self.state_json) as fh:
-            return json.load(fh)
+    def has_state(self):
+        return os.path.exists(self.state_json)
 
-    def save_state(self, state):
-        write_json(self.state_json, state, indent=1)
+    def read_state(self):
+        """The run's RunState (state.json); a fresh RunState() when it has none yet."""
+        if not self.has_state():
+            return RunState()
+        with open(self.state_json) as fh:
+            return RunState.from_dict(json.load(fh), source=self.state_json)
+
+    def save_state(self, state: "RunState"):
+        write_json(self.state_json, state.to_dict(), indent=1)
 
     def records(self):
         """The run's row-by-row records (results, fabric, polar)."""
         return (self.results_csv, self.fabric_csv, self.polar_csv)
+
+    def copy_small_files(self, dest):
+        """Copy what a report is made from into the folder `dest` (created): the run's CSV
+        records and JSON summary, and its state without the id lists (ID_LISTS) - no scene,
+        checkpoint or snapshot, which are never committed. Returns the names copied."""
+        os.makedirs(dest, exist_ok=True)
+        names = sorted(f for f in os.listdir(self.path)
+                       if (f.endswith(".csv") or f == "summary.json") and os.path.isfile(self.file(f)))
+        for f in names:
+            copy_file(self.file(f), os.path.join(dest, f))
+        if self.has_state():
+            with open(self.state_json) as fh:
+                state = json.load(fh)
+            write_json(os.path.join(dest, "state.json"), {k: v for k, v in state.items() if k not in ID_LISTS}, indent=1)
+            names.append("state.json")
+        return names
 
 
 def truncate_csv(path, keep):

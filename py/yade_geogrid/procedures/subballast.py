@@ -57,7 +57,7 @@ class SamplePreset:
     stiffness_factor: float = 1.0       # contact stiffness x this from the restore on, shear included (see the module doc)
     guard_settle_max_steps: int = 20_000  # with a grid: steps allowed for the upper layer to settle once the guards are out
     grid_mass_scale: Optional[float] = None  # with a grid: mass x this from its release on (None: the rule in the module doc)
-    shear_inertial_number: float = 1e-3  # the shear velocity's inertial number (shearbox.quasi_static_velocity)
+    shear_inertial_number: float = 1e-3  # the shear velocity's inertial number (shearing.quasi_static_velocity)
     shear_damping: float = 0.0          # NewtonIntegrator's local damping while shearing (see the module doc)
     restore_steps: int = 300            # steps per doubling while the stiffness is brought back
     params: materials.LinearBondParameters = materials.SUBBALLAST
@@ -270,36 +270,6 @@ def sieve_rows(sample, curve):
     masses = [O.bodies[i].state.mass for i in sample.clump_ids]
     sizes = [d * 1000 for d in sample.sizes_m]
     return gradation.sieve_table(sizes, masses, curve, curve.sieves_mm())
-
-
-def make_sample(p: SamplePreset, seed, out_dir, geometry=None, progress=True):
-    """Build a sample in a fresh scene and write out_dir/{sample.yade.gz, sample.json,
-    summary.json, sieve.csv, gradation.png}. Returns the summary dict."""
-    from yade import O
-    from ..analysis import plots
-    from . import preparation, shearbox as sb
-    O.reset()
-    box = sb.build_box(geometry or sb.BoxGeometry())
-    sample = preparation.build_sample(box, p, seed=seed, progress=progress)
-    rows = sieve_rows(sample, p.curve)
-    summary = dict(sample.summary)
-    summary["sieve_mm_generated_target_percent"] = rows
-    summary["shapes"] = shape_table(p.spheres_per_clump)
-    sample.summary = summary
-    save_sample(box, sample, out_dir)
-    with open(os.path.join(out_dir, "summary.json"), "w") as fh:
-        json.dump(summary, fh, indent=1)
-    with open(os.path.join(out_dir, "sieve.csv"), "w") as fh:
-        fh.write("sieve_mm,generated_passing_percent,target_passing_percent\n")
-        for r in rows:
-            fh.write("%.4g,%.4f,%.4f\n" % r)
-    plots.gradation_curves(rows, p.curve, os.path.join(out_dir, "gradation.png"),
-                           title=f"preset {p.name}, seed {seed}: {summary['n_clumps']} clumps")
-    if progress:
-        print(f"sample written to {out_dir}: unit weight {summary['unit_weight_kN_per_m3']:.2f} kN/m^3 "
-              f"(target {TARGET_UNIT_WEIGHT_KN_M3}), porosity {summary['porosity']:.3f}, {summary['seconds']:.0f} s",
-              flush=True)
-    return summary
 
 
 def shape_table(spheres_per_clump=None, library=None):

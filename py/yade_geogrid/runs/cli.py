@@ -34,7 +34,8 @@ def cmd_sample(a):
         report = estimate.paper_cost(p, seed=a.seed, out_dir=a.out)
         print(json.dumps(report, indent=1))
         return 0
-    summary = subballast.make_sample(p, a.seed, _out_dir(a.out))
+    from .sample import make_sample
+    summary = make_sample(p, a.seed, _out_dir(a.out))
     print(json.dumps({k: summary[k] for k in ("n_clumps", "n_spheres", "unit_weight_kN_per_m3", "porosity", "seconds")},
                      indent=1))
     return 0

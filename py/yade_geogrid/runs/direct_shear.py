@@ -9,7 +9,7 @@ the run got, so that the same call resumes an interrupted run instead of startin
    DIR/prepared.yade.gz.
 2. consolidated: the normal stress applied by the servo (shearbox.consolidate).
 3. shear, in segments of `checkpoint_mm`: rows of DIR/results.csv every 1 mm
-   (shearbox.ShearRecorder, appended and flushed row by row), the fabric tensor every row
+   (shearing.ShearRecorder, appended and flushed row by row), the fabric tensor every row
    (DIR/fabric.csv), and at eps_s = 0, 5 and 10 % a polar histogram (DIR/polar.csv), the
    contact-force profile (DIR/force_profile_<pct>.csv) and, with a grid, its bond strains
    (DIR/grid_strain_<pct>.csv), and 3D files for ParaView of grains, grid (bonds coloured
@@ -44,8 +44,8 @@ LAYER_M = 0.020
 @dataclass(frozen=True)
 class ShearCase:
     """What one test is. velocity_m_s None: the velocity that keeps the inertial number at
-    1e-3 (shearbox.inertial_number with a band of 10 d50). servo_integral_steps: the
-    servo's integral part during the shear over that many steps (shearbox.shear's
+    1e-3 (shearing.inertial_number with a band of 10 d50). servo_integral_steps: the
+    servo's integral part during the shear over that many steps (shearing.shear's
     integral_steps, NormalStressServo.integralSteps; >= 0, 0 none; default 400)."""
     grid: str = "TG3"
     normal_stress_Pa: float = 6.7e3
@@ -162,30 +162,6 @@ def layer_forces(box, layer_m=LAYER_M):
     return out
 
 
-def micromechanics_summary(out_dir, state):
-    """What a summary states of the micromechanics at the snapshots (eps_s = 0, 5, 10 %), keyed
-    by the strain in per cent ('0', '5', '10'; a snapshot the run has not reached is left out):
-    - force_principal_direction_deg: theta_r of the contact forces (polar.csv's snapshots),
-    - layer_mean_contact_force_N: layer_forces at the snapshot,
-    - grid_strain_pct (reinforced runs, at 5 and 10 %): the maximum and the length-weighted
-      mean axial strain of the grid's bonds, in %."""
-    pcts = [int(round(100 * e)) for e in SNAPSHOT_STRAINS]
-    done = [p for p in pcts if p in state.get("snapshots", [])]
-    run = RunFolder(out_dir)
-    snaps = records.read_polar(run.polar_csv) if os.path.exists(run.polar_csv) else []
-    out = dict(force_principal_direction_deg={str(p): s["force_principal_direction_deg"] for p, s in zip(done, snaps)},
-               layer_mean_contact_force_N=dict(state.get("layer_forces", {})))
-    if state.get("grid_ids"):
-        strains = {}
-        for p in (5, 10):
-            path = run.grid_strain_csv(p)
-            if p in done and os.path.exists(path):
-                b = records.BondStrains.read_csv(path)
-                strains[str(p)] = dict(max=100 * b.maximum, mean=100 * b.average)
-        out["grid_strain_pct"] = strains
-    return out
-
-
 def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True):
     """Load out_dir's prepared sample (with `state`, its DIR/state.json) and consolidate it to
     normal_stress_Pa [Pa] under the servo, as a test does before it shears: the preset's
@@ -203,9 +179,9 @@ def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True
     O.engines = sb.engines(box, servo, damping=preset.damping)
     if true_weight is not None:
         bonds.insert_before_integrator(true_weight)
-    if state["grid_ids"]:   # the preparation's grid mass scale and weight, and the bonded sheet's time step
-        grids.scale_grid_mass(state["grid_ids"], state["sample"]["grid_mass_scale"])
-        grids.refresh_timestep(state["grid_ids"])
+    if state.grid_ids:   # the preparation's grid mass scale and weight, and the bonded sheet's time step
+        grids.scale_grid_mass(state.grid_ids, state.sample["grid_mass_scale"])
+        grids.refresh_timestep(state.grid_ids)
     applied = apply_levers(servo, state, normal_stress_Pa, preset, progress)
     t_c, last = time.time(), [0.0]
 
@@ -217,10 +193,10 @@ def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True
     # re-loading a packed sample that may still creep (grains settling through a grid's
     # apertures): the integral part removes the proportional servo's steady lag
     sb.servo_for_packed_sample(servo)
-    sb.consolidate(box, servo, unbalanced_force=lambda: subballast.unbalanced_force_ratio(state["clump_ids"]),
+    sb.consolidate(box, servo, unbalanced_force=lambda: subballast.unbalanced_force_ratio(state.clump_ids),
                    progress=show)
     applied["timestep_s"] = O.dt   # the time stepper's, once it has adapted over the consolidation
-    state["levers"] = applied
+    state.levers = applied
     return box, servo
 
 
@@ -237,25 +213,25 @@ def apply_levers(servo, state, normal_stress_Pa, preset, progress=True):
     out = dict(stiffness_number=preset.stiffness_number, contact_damping_ratio=preset.contact_damping_ratio,
                contact_damping_ratio_shear=preset.contact_damping_ratio_shear,
                small_grain_mass_scaling=preset.small_grain_mass_scaling)
-    f0, f1 = state["sample"]["stiffness_factor"], subballast.contact_stiffness_factor(preset, normal_stress_Pa)
+    f0, f1 = state.sample["stiffness_factor"], subballast.contact_stiffness_factor(preset, normal_stress_Pa)
     out["stiffness_factor"] = levers.rescale_stiffness(
         f0, f1, preset.restore_steps,
         (lambda f: print(f"  stiffness x{f:.4g}: step {O.iter}  plate {servo.measuredStress / 1e3:.2f} kPa  dt {O.dt:.2e} s",
                          flush=True)) if progress else None)
-    d50 = state["d50_m"]
+    d50 = state.d50_m
     out["grain_contact_kn_N_m"] = preset.params.kn_N_m / 2 * f1
     out["stiffness_number_at_normal_stress"] = out["grain_contact_kn_N_m"] / (normal_stress_Pa * d50)
-    sample = state["sample"]
+    sample = state.sample
     if preset.small_grain_mass_scaling and sample.get("small_grain_mass_scaling"):   # scaled in the preparation
         out.update({k: sample[k] for k in ("mass_scaled_grains", "mass_scaled_share_of_mass", "max_mass_scale")})
     elif preset.small_grain_mass_scaling:
-        sizes = state.get("sizes_m") or subballast.sieve_sizes_from_scene(state["clump_ids"])
-        out.update(levers.scale_small_grain_masses(state["clump_ids"], sizes, d50,
+        sizes = state.sizes_m or subballast.sieve_sizes_from_scene(state.clump_ids)
+        out.update(levers.scale_small_grain_masses(state.clump_ids, sizes, d50,
                                                        gravity=bonds.labelled("newton").gravity))
     elif sample.get("small_grain_mass_scaling"):
         out["mass_scaling_undone_grains"] = levers.unscale_small_grain_masses()
-    if state["grid_ids"] and state["sample"].get("grid_mass_scale", 1.0) > 1.0:
-        out.update(grids.cap_grid_mass(state["grid_ids"]))
+    if state.grid_ids and state.sample.get("grid_mass_scale", 1.0) > 1.0:
+        out.update(grids.cap_grid_mass(state.grid_ids))
     return out
 
 
@@ -271,10 +247,10 @@ def add_fabric_recorder(box, csv_path, velocity_m_s):
     from ..procedures import micromechanics as mm
     if not velocity_m_s > 0:
         raise ValueError(f"shear velocity = {velocity_m_s} m/s is invalid: expected > 0")
-    for e in O.engines:
-        if getattr(e, "label", "") == "fabric":
-            e.file = str(csv_path)
-            return
+    fabric = bonds.labelled("fabric", required=False)
+    if fabric is not None:
+        fabric.file = str(csv_path)
+        return
     steps_per_mm = max(1, int(1e-3 / (velocity_m_s * O.dt)))
     bonds.insert_before_integrator(mm.fabric_recorder(csv_path, steps_per_mm, strain=(box.moving[0], box.geometry.length_m)))
 
@@ -290,12 +266,12 @@ def shear_velocity(case: ShearCase, density_kg_m3, preset=None, d50_m=None, samp
     """The shear velocity [m/s] of `case`: its velocity_m_s, else the one that gives the
     preset's inertial number (preset: a SamplePreset, default shear_preset(case)'s) over a
     band of shear_band_m(d50_m, sample_height_m) (10 d50 when either is not given)."""
-    from ..procedures import shearbox as sb
+    from ..procedures import shearing
     if case.velocity_m_s:
         return case.velocity_m_s
     p = preset or shear_preset(case)
     band = 10.0 if d50_m is None else shear_band_m(d50_m, sample_height_m) / d50_m
-    return sb.quasi_static_velocity(density_kg_m3, case.normal_stress_Pa, p.shear_inertial_number,
+    return shearing.quasi_static_velocity(density_kg_m3, case.normal_stress_Pa, p.shear_inertial_number,
                                     band_thickness_d50=band)
 
 
@@ -318,22 +294,21 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
     Returns the summary dict (None when stopped early)."""
     from yade import O
     from ..analysis import plots
-    from ..procedures import micromechanics as mm, shearbox as sb
+    from ..procedures import micromechanics as mm, shearbox as sb, shearing
     os.makedirs(out_dir, exist_ok=True)
     run = RunFolder(out_dir)
     base = preparation_preset(case, preset)
     p = shear_preset(case, preset)   # (checks the levers before any step)
     state = run.read_state()
-    if state:
-        # a run saved before a field existed ran with that field's default
-        state["case"] = {**asdict(ShearCase()), **state.get("case", {})}
-    if state and state.get("case") != asdict(case):
-        raise ValueError(f"{out_dir} holds a run of another case ({state.get('case')}): expected {asdict(case)}; "
-                         "use another directory")
+    if run.has_state():
+        # a run saved before a case field existed ran with that field's default
+        state.case = {**asdict(ShearCase()), **state.case}
+        if state.case != asdict(case):
+            raise ValueError(f"{out_dir} holds a run of another case ({state.case}): expected {asdict(case)}; "
+                             "use another directory")
     t0 = time.time()
-    state.setdefault("seconds", 0.0)
-    state["case"] = asdict(case)
-    if not state.get("prepared"):
+    state.case = asdict(case)
+    if not state.prepared:
         key = sample_key(case, preset)
         store = SampleStore(samples_dir) if samples_dir else None
         prepared = store.get(key, run) if store else None
@@ -345,16 +320,16 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
             prepared = _prepare(case, out_dir, base, geometry, progress)   # the preparation never depends on the levers
             if store:
                 store.put(key, run, prepared)
-        state.update(prepared=True, **prepared)
-        state["seconds"] += time.time() - t0
+        state.take_prepared(prepared)
+        state.seconds += time.time() - t0
         t0 = time.time()
         run.save_state(state)
     csv_path = run.results_csv
-    if state.get("checkpoint"):
+    if state.checkpoint:
         box = sb.load_scene(run.checkpoint_scene)
         servo = sb.find_servo()
-        rec = sb.ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=case.normal_stress_Pa,
-                               fresh=False, **state["recorder"])
+        rec = shearing.ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=case.normal_stress_Pa,
+                               fresh=False, **state.recorder)
         # rows written after the checkpoint are written again from it
         truncate_csv(csv_path, lambda r: float(r["shear_displacement_mm"]) <= 1e3 * rec.last_m + 1e-6)
         for path in (run.fabric_csv, run.polar_csv):
@@ -367,24 +342,24 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
         for path in run.records():
             if os.path.exists(path):
                 os.remove(path)
-        state["snapshots"] = []
-        rec = sb.ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=case.normal_stress_Pa)
-    v = shear_velocity(case, state["density_kg_m3"], p, state["d50_m"], state["sample"].get("sample_height_m"))
-    state["shear_band_m"] = shear_band_m(state["d50_m"], state["sample"].get("sample_height_m"))
+        state.snapshots = []
+        rec = shearing.ShearRecorder(box=box, servo=servo, path=csv_path, target_stress_Pa=case.normal_stress_Pa)
+    v = shear_velocity(case, state.density_kg_m3, p, state.d50_m, state.sample.get("sample_height_m"))
+    state.shear_band_m = shear_band_m(state.d50_m, state.sample.get("sample_height_m"))
     grid_ref = None
-    if state["grid_ids"]:
+    if state.grid_ids:
         ref_path = run.grid_reference
         if not os.path.exists(ref_path):
-            mm.grid_reference(state["grid_ids"]).save(ref_path)
+            mm.grid_reference(state.grid_ids).save(ref_path)
         grid_ref = mm.GridReference.load(ref_path)
     add_fabric_recorder(box, run.fabric_csv, v)
-    done = state.setdefault("snapshots", [])
+    done = state.snapshots
     while True:
         dh = rec.displacement_m()
         for eps in SNAPSHOT_STRAINS:
             pct = int(round(100 * eps))
             if pct not in done and dh >= eps * box.geometry.length_m - 1e-9:
-                state.setdefault("layer_forces", {})[str(pct)] = _snapshot(box, out_dir, pct, grid_ref)
+                state.layer_forces[str(pct)] = _snapshot(box, out_dir, pct, grid_ref)
                 done.append(pct)
                 run.save_state(state)
         if dh >= case.distance_m - 1e-12 or (stop_after_m is not None and dh >= stop_after_m - 1e-12):
@@ -393,14 +368,14 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
         for eps in SNAPSHOT_STRAINS:        # stop at the next snapshot strain too
             if dh < eps * box.geometry.length_m < target:
                 target = eps * box.geometry.length_m
-        segment = sb.shear(box, servo, v, target, csv_path, state["d50_m"], state["density_kg_m3"], progress=progress,
-                       band_m=state["shear_band_m"],
-                       recorder=rec, inertial_limit=max(sb.INERTIAL_NUMBER_LIMIT, 1.01 * p.shear_inertial_number),
+        segment = shearing.shear(box, servo, v, target, csv_path, state.d50_m, state.density_kg_m3, progress=progress,
+                                 band_m=state.shear_band_m,
+                       recorder=rec, inertial_limit=max(shearing.INERTIAL_NUMBER_LIMIT, 1.01 * p.shear_inertial_number),
                        total_m=case.distance_m, damping=p.shear_damping, integral_steps=case.servo_integral_steps)
-        state["inertial_number"] = segment.inertial_number
+        state.inertial_number = segment.inertial_number
         sb.save_scene(box, run.checkpoint_scene)
-        state.update(checkpoint=True, recorder=rec.state())
-        state["seconds"] += time.time() - t0
+        state.checkpoint, state.recorder = True, rec.state()
+        state.seconds += time.time() - t0
         t0 = time.time()
         run.save_state(state)
     if rec.displacement_m() < case.distance_m - 1e-12:
@@ -408,11 +383,11 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
     figs = records.shear_figures(records.read_csv(csv_path))
     summary = dict(case=asdict(case), **{k: figs[k] for k in ("peak_stress_ratio", "shear_strain_at_peak",
                                                               "mean_stress_ratio_2_10", "normal_strain_at_10pct")},
-                   max_inertial_number=state["inertial_number"], shear_velocity_m_s=v, shear_damping=p.shear_damping,
-                   n_clumps=state["n_clumps"], n_grid_spheres=state["n_grid_spheres"],
-                   n_spheres=state["n_spheres_grains"] + state["n_grid_spheres"], shear_band_m=state["shear_band_m"],
-                   levers=state.get("levers", {}), **micromechanics_summary(out_dir, state),
-                   seconds=state["seconds"] + time.time() - t0, sample=state["sample"])
+                   max_inertial_number=state.inertial_number, shear_velocity_m_s=v, shear_damping=p.shear_damping,
+                   n_clumps=state.n_clumps, n_grid_spheres=state.n_grid_spheres,
+                   n_spheres=state.n_spheres_grains + state.n_grid_spheres, shear_band_m=state.shear_band_m,
+                   levers=state.levers, **records.micromechanics_figures(run, state),
+                   seconds=state.seconds + time.time() - t0, sample=state.sample)
     with open(run.summary_json, "w") as fh:
         json.dump(summary, fh, indent=1)
     label = f"{case.grid}, {case.normal_stress_Pa / 1e3:g} kPa, seed {case.seed}"

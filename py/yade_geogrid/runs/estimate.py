@@ -29,7 +29,7 @@ import time
 import numpy as np
 
 from ..geometry import packing
-from ..procedures import preparation
+from ..procedures import preparation, stages
 
 
 def rss_bytes():
@@ -50,7 +50,7 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.04, timed_steps=300, shear_v
     preset's inertial number at normal_stress_Pa [Pa], default a shear case's (6.7 kPa)."""
     import dataclasses
     from yade import O
-    from ..procedures import shearbox as sb
+    from ..procedures import shearbox as sb, shearing
     from . import direct_shear
     if normal_stress_Pa is None:
         normal_stress_Pa = direct_shear.ShearCase.normal_stress_Pa
@@ -82,7 +82,7 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.04, timed_steps=300, shear_v
     box = sb.build_box(sub)
     t0 = time.time()
     sample = preparation.build_sample(box, dataclasses.replace(p, curve=sub_curve, start_scale=0.5), seed=seed,
-                                      stop_after=preparation.grow)
+                                      stop_after=stages.grow)
     # Timed at the growth's soft stiffness: the work per step is that of the contact network,
     # whatever the stiffness; the time step of the shear stiffness follows from
     # dt ~ 1 / sqrt(k), every linear stiffness (grains and walls) being scaled alike.
@@ -100,7 +100,7 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.04, timed_steps=300, shear_v
     if n_contacts < n_grains:   # a packing has about 2 or more contacts per grain (each counted once)
         raise RuntimeError(f"estimate: only {n_contacts} contacts among {n_grains} grains after the growth: the "
                            "sub-volume is not a packing, its timing would mean nothing")
-    v = shear_velocity_m_s or sb.quasi_static_velocity(p.params.density_kg_m3, normal_stress_Pa, p.shear_inertial_number)
+    v = shear_velocity_m_s or shearing.quasi_static_velocity(p.params.density_kg_m3, normal_stress_Pa, p.shear_inertial_number)
     steps_30mm = 0.03 / (v * dt_shear)
     cost_full = per_step * n_spheres / n_sub
     report = dict(
@@ -121,7 +121,7 @@ def paper_cost(p, seed=1, out_dir=None, sub_box_m=0.04, timed_steps=300, shear_v
         note="linear extrapolation in the number of spheres from the measured sub-volume (its curve cut at "
              "sub_volume.d_max_mm, built similar_scale x larger; timed at the growth's soft stiffness, the time "
              "step of the shear stiffness at the preset's size from dt ~ sqrt(m/k)); the shear velocity keeps the "
-             "inertial number at the preset's value (shearbox.inertial_number, shear band 10 d50)",
+             "inertial number at the preset's value (shearing.inertial_number, shear band 10 d50)",
     )
     if out_dir:
         os.makedirs(out_dir, exist_ok=True)

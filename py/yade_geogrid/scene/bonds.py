@@ -62,7 +62,8 @@ def bond_all(gap_factor=1.001):
 def insert_before_integrator(engine):
     """Insert `engine` into O.engines just before the NewtonIntegrator, which must be last
     (as in every engine list this package builds). Returns the engine."""
-    if not O.engines or O.engines[-1].__class__.__name__ != "NewtonIntegrator":
+    from yade.wrapper import NewtonIntegrator
+    if not O.engines or not isinstance(O.engines[-1], NewtonIntegrator):
         raise ValueError("O.engines does not end with a NewtonIntegrator: insert the engine where it belongs by hand")
     O.engines = O.engines[:-1] + [engine, O.engines[-1]]
     return engine
@@ -81,7 +82,10 @@ def engines_of(kind):
     return [e for e in O.engines if isinstance(e, cls)]
 
 
-def labelled(label):
+def labelled(label, required=True):
+    """The engine of O.engines, or the functor of one of its dispatchers, labelled `label`:
+    the one way the package finds an engine by its label (engines_of: by its class).
+    LookupError when there is none, or None with required=False."""
     for e in O.engines:
         if getattr(e, "label", "") == label:
             return e
@@ -90,7 +94,17 @@ def labelled(label):
             for f in (getattr(d, "functors", None) or []):
                 if f.label == label:
                     return f
+    if not required:
+        return None
     raise LookupError(f"no engine or functor labelled '{label}' in O.engines; build them with bonds.engines()")
+
+
+def remove_labelled(*labels):
+    """Take the engines labelled with any of `labels` out of O.engines; returns how many."""
+    kept = [e for e in O.engines if getattr(e, "label", "") not in labels]
+    n = len(O.engines) - len(kept)
+    O.engines = kept
+    return n
 
 
 def _inertial_mass(b):
@@ -131,3 +145,19 @@ def dashpot_step_factor():
     z = max([max(getattr(m, "normalDampingRatio", 0.0), getattr(m, "shearDampingRatio", 0.0)) for m in O.materials],
             default=0.0)
     return critical_step_factor(z)
+
+
+def pyrunner(fn, iter_period, label=None, initial_run=False):
+    """A PyRunner calling the Python callable `fn` every `iter_period` steps.
+
+    PyRunner runs a command string in YADE's namespace, so `fn` is published in builtins
+    under a private name. The label must differ from that name: YADE publishes labelled
+    engines in builtins too, and the engine would then call itself."""
+    import builtins
+    from yade.wrapper import PyRunner
+    name = f"_geogrid_fn_{id(fn)}"
+    setattr(builtins, name, fn)
+    extra = {} if label is None else {"label": label}
+    if label == name:
+        raise ValueError(f"label {label!r} is invalid: expected a name other than the callable's")
+    return PyRunner(command=f"{name}()", iterPeriod=iter_period, initRun=initial_run, **extra)

@@ -64,7 +64,7 @@ def scale_small_grain_masses(clump_ids, sizes_m, d50_m, gravity=(0, 0, -G)):
     from yade import O, Vector3
     from yade.wrapper import TrueWeight
     from . import bonds
-    if any(getattr(e, "label", "") == TRUE_WEIGHT_LABEL for e in O.engines):
+    if bonds.labelled(TRUE_WEIGHT_LABEL, required=False) is not None:
         raise RuntimeError("the grains' masses are scaled already (a TrueWeight engine labelled trueWeight is in O.engines)")
     ids, true, total, scaled_mass, top = [], [], 0.0, 0.0, 1.0
     for c, d in zip(clump_ids, sizes_m):
@@ -88,8 +88,8 @@ def scale_small_grain_masses(clump_ids, sizes_m, d50_m, gravity=(0, 0, -G)):
 def small_grain_true_weight():
     """The TrueWeight engine (labelled trueWeight) of the grains' mass scaling in O.engines,
     or None."""
-    from yade import O
-    return next((e for e in O.engines if getattr(e, "label", "") == TRUE_WEIGHT_LABEL), None)
+    from . import bonds
+    return bonds.labelled(TRUE_WEIGHT_LABEL, required=False)
 
 
 def unscale_small_grain_masses():
