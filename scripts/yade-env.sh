@@ -3,7 +3,10 @@
 # with the checkout's plugin and Python installed next to it; $here is the checkout.
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 launcher=scripts/$(basename "$0")
-env_file="$here/build/yade.env"
+# GEOGRID_BUILD: the build directory of the checkout to use (default build; build-mpi: the
+# YADE with MPI that `scripts/bootstrap --mpi` makes)
+build_dir="$here/${GEOGRID_BUILD:-build}"
+env_file="$build_dir/yade.env"
 if [ ! -f "$env_file" ]; then
   echo "$launcher: yade-geogrid is not set up in this checkout ($env_file is missing)." >&2
   echo "Run scripts/bootstrap first: it builds YADE once (about 11-19 min here) and then the plugin." >&2
@@ -21,4 +24,4 @@ export PATH="$YADE_PREFIX/bin:$(printf '%s' "$PATH" | tr ':' '\n' | grep -v '\.p
 export GEOGRID_SOURCE_DIR="$here"
 # YADE puts its own library directory first on sys.path: keep the copy installed there in
 # step with this checkout (copies only what changed; C++ changes need scripts/bootstrap).
-cmake --install "$here/build" >/dev/null
+cmake --install "$build_dir" >/dev/null

@@ -96,7 +96,12 @@ void VerletInsertionSortCollider::action()
 	};
 	const auto touch   = [&](Body::id_t i, Body::id_t j) { return mayTouch(i, j); };
 	const auto promote = [&](Body::id_t i, Body::id_t j) {
+#ifdef YADE_MPI // a YADE built with MPI asks which subdomain the pair is seen from
+		if (!Collider::mayCollide(Body::byId(i, scene).get(), Body::byId(j, scene).get(), scene->subdomain) || ic->found(i, j))
+			return;
+#else
 		if (!Collider::mayCollide(Body::byId(i, scene).get(), Body::byId(j, scene).get()) || ic->found(i, j)) return;
+#endif
 		ic->insert(shared_ptr<Interaction>(new Interaction(i, j)));
 	};
 	nPromoted += (long)vr::sweepDeferred(deferred, overlap, touch, promote);

@@ -1,0 +1,97 @@
+"""What YADE's MPI module (yade.mpy) carries of this package's physics, on small scenes: grains
+falling on a floor (Table 3's linear contact of ParallelBondMat, damping 0.3, gravity), cut
+into slabs along x, one per worker rank (rank 0, mpy's master, keeps the floor).
+  mpiexec -n N yade -n -x benchmarks/mpi_probe.py CASE STEPS        (N - 1 subdomains)
+  yade -n -x benchmarks/mpi_probe.py CASE STEPS W                   (the same scene, serial)
+with the YADE of `scripts/bootstrap --mpi`; benchmarks/mpi_probe.sh runs every case both ways.
+CASE: spheres | clumps (two-sphere clumps, each wholly in one subdomain) | split_clumps (a
+clump's second member in the next subdomain) | bonds (spheres, and a row of parallel-bonded
+spheres across every subdomain, both ends held, sagging under its weight).
+PROBE_OWN_COLLIDER=1 keeps the package's VerletInsertionSortCollider; PROBE_MERGE=1 merges
+the subdomains into the master at the end (mpirun(withMerge=True)).
+Prints RESULT (bodies, real interactions, the floor's force, the grains' mean height) and,
+for bonds, ROW (the bonded spheres' heights)."""
+import json, os, sys
+from yade import O, utils, Vector3
+from yade.wrapper import *
+from yade_geogrid.scene import bonds, materials
+
+case = sys.argv[1] if len(sys.argv) > 1 else "spheres"
+steps = int(sys.argv[2]) if len(sys.argv) > 2 else 500
+rank = os.getenv("OMPI_COMM_WORLD_RANK")
+size = int(os.getenv("OMPI_COMM_WORLD_SIZE", "1"))
+rank = None if rank is None else int(rank)
+workers = max(1, size - 1) if rank is not None else int(sys.argv[3]) if len(sys.argv) > 3 else 1
+
+mat = O.materials.append(materials.make_material(materials.SUBBALLAST.replace(kn_N_m=1e5, ks_N_m=5e4), label="grains"))
+r = 0.01
+ids = []
+nx, ny, nz = 6 * workers, 6, 6
+for i in range(nx):
+    for j in range(ny):
+        for k in range(nz):
+            c = Vector3(i * 2.2 * r, j * 2.2 * r, r + k * 2.2 * r + 0.001 * ((i * 7 + j * 3 + k) % 5))
+            if case in ("clumps", "split_clumps"):
+                cid, mids = O.bodies.appendClumped([utils.sphere(c, r, material=mat),
+                                                    utils.sphere(c + Vector3(0.6 * r, 0, 0), 0.7 * r, material=mat)])
+                ids.append((cid, mids, i))
+            else:
+                ids.append((O.bodies.append(utils.sphere(c, r, material=mat)), [], i))
+floor = O.bodies.append(utils.box((nx * 1.1 * r, ny * 1.1 * r, -0.005), (nx * 2 * r, ny * 2 * r, 0.005), fixed=True, material=mat))
+O.engines = bonds.engines(damping=0.3, gravity=(0, 0, -9.81))
+# yade.mpy drives YADE's InsertionSortCollider by its class name: put it in place of the package's
+if os.getenv("PROBE_OWN_COLLIDER", "0") != "1":
+    O.engines = [InsertionSortCollider([Bo1_Sphere_Aabb(label="bo1s"), Bo1_Box_Aabb()], label="collider", verletDist=0.2 * r)
+                 if e.__class__.__name__ == "VerletInsertionSortCollider" else e for e in O.engines]
+ROW = []
+if case == "bonds":   # a bonded row of spheres spanning the subdomains, both ends held, sagging under its weight
+    gmat = O.materials.append(materials.make_material(materials.GEOGRID, label="grid"))
+    row = [O.bodies.append(utils.sphere((k * 1.8 * r, ny * 1.1 * r, 0.2), r, material=gmat)) for k in range(nx)]
+    for k in (0, nx - 1):
+        O.bodies[row[k]].state.blockedDOFs = "xyzXYZ"
+    bonds.bond_all(gap_factor=1.05)
+    ids += [(row[k], [], k) for k in range(nx)]
+ROW = row if case == "bonds" else []
+O.dt = 0.2 * utils.PWaveTimeStep()
+
+if rank is not None:
+    per = nx // workers
+    for (b, mids, i) in ids:
+        sd = 1 + min(workers - 1, i // per)
+        O.bodies[b].subdomain = sd
+        for k, m in enumerate(mids):   # split_clumps: a clump's second member in the next subdomain
+            O.bodies[m].subdomain = (1 + sd % workers) if (case == "split_clumps" and k == 1) else sd
+    from yade import mpy as mp
+    mp.ACCUMULATE_FORCES = True
+    mp.VERBOSE_OUTPUT = False
+    merge = os.getenv("PROBE_MERGE", "0") == "1"
+    mp.mpirun(steps, withMerge=merge)
+    if merge:
+        if mp.rank == 0:
+            zs = [O.bodies[b].state.pos[2] for (b, m, i) in ids]
+            print("RESULT", json.dumps(dict(case=case, ranks=size, merged=True, iter=O.iter, bodies=len(O.bodies),
+                                            real=sum(1 for x in O.interactions if x.isReal),
+                                            floor_fz=O.forces.f(floor)[2], mean_z=sum(zs) / len(zs))), flush=True)
+    else:   # each subdomain's own bodies and interactions, summed over the ranks
+        mine = [b for (b, m, i) in ids if O.bodies[b] is not None and O.bodies[b].subdomain == mp.rank]
+        zsum = sum(O.bodies[b].state.pos[2] for b in mine)
+        real = sum(1 for x in O.interactions if x.isReal and (O.bodies[x.id1].subdomain == mp.rank or O.bodies[x.id2].subdomain == mp.rank)
+                   and min(O.bodies[x.id1].subdomain, O.bodies[x.id2].subdomain) in (0, mp.rank))
+        n = mp.comm.allreduce(len(mine)); z = mp.comm.allreduce(zsum); nr = mp.comm.allreduce(real)
+        rz = mp.comm.allgather({b: O.bodies[b].state.pos[2] for b in ROW if O.bodies[b] is not None and O.bodies[b].subdomain == mp.rank})
+        rz = {k: v for d in rz for k, v in d.items()}
+        if mp.rank == 0 and ROW:
+            print("ROW", json.dumps([round(rz[b], 9) for b in ROW]), flush=True)
+        if mp.rank == 0:
+            print("RESULT", json.dumps(dict(case=case, ranks=size, merged=False, iter=O.iter, grains=n, real=nr,
+                                            floor_fz=O.forces.f(floor)[2], mean_z=z / max(n, 1))), flush=True)
+    mp.MPI.Finalize()
+else:
+    O.run(steps, True)
+    if ROW:
+        print("ROW", json.dumps([round(O.bodies[b].state.pos[2], 9) for b in ROW]), flush=True)
+    zs = sorted((O.bodies[b].state.pos[2] for (b, m, i) in ids))
+    print("RESULT", json.dumps(dict(case=case, ranks=1, iter=O.iter, bodies=len(O.bodies),
+                                    real=sum(1 for x in O.interactions if x.isReal),
+                                    floor_fz=O.forces.f(floor, True)[2], mean_z=sum(zs) / len(zs))), flush=True)
+os._exit(0)
