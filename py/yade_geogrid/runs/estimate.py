@@ -9,8 +9,8 @@ same grains at the same density).
 
 Two things make the sub-volume a stable packing, both stated in the report:
 - its grains follow the preset's curve cut at a fifth of the cube's edge: a cube two or
-  three of the largest grains wide does not pack (the paper's curve in a 50 mm cube: 99 kPa
-  on the plate at 0.94 x size, then 409 contacts among 1,464 grains). The cut costs the
+  three of the largest grains wide does not pack (docs/method.md gives what was seen). The
+  cut costs the
   estimate little, because every clump has 25-50 spheres whatever its size: the spheres -
   and the cost - are those of the many small grains (the report gives the share of the full
   sample's spheres in grains above the cut, `full_sphere_share_above_cut`);
@@ -18,9 +18,8 @@ Two things make the sub-volume a stable packing, both stated in the report:
   geometrically similar packing: the same number of spheres and contacts per sphere, so the
   same work per step, while its time step is similar_scale^1.5 times longer (dt ~ sqrt(m/k)
   with m ~ d^3 at Table 3's fixed contact stiffness), which lets the growth - tuned in steps -
-  pack it instead of jamming it (at the paper's own size the same growth was still at
-  0.92 x size after its 2,000 steps, the plate at about 100 kPa). The paper's time step is
-  the measured one divided by similar_scale^1.5.
+  pack it instead of jamming it (at the paper's own size it jams: docs/method.md). The
+  paper's time step is the measured one divided by similar_scale^1.5.
 """
 import json
 import os
