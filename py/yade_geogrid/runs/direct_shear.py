@@ -20,7 +20,6 @@ the run got, so that the same call resumes an interrupted run instead of startin
    end of a shorter test -, max_inertial_number, n_clumps, n_grid_spheres, seconds summed
    over every session of the run) and the plots (DIR/shear.png, DIR/fabric.png).
 """
-import json
 import math
 import os
 import time
@@ -31,7 +30,7 @@ from ..geometry import sheets
 from ..analysis import records
 from ..scene import levers
 from ..procedures import grids, preparation, subballast
-from ..analysis.run_folder import RunFolder, SampleStore, truncate_csv
+from ..analysis.run_folder import RunFolder, SampleStore, truncate_csv, write_json
 
 GRID_CHOICES = ("none",) + tuple(sorted(sheets.GRIDS))
 SNAPSHOT_STRAINS = records.SNAPSHOT_STRAINS
@@ -388,8 +387,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
                    n_spheres=state.n_spheres_grains + state.n_grid_spheres, shear_band_m=state.shear_band_m,
                    levers=state.levers, **records.micromechanics_figures(run, state),
                    seconds=state.seconds + time.time() - t0, sample=state.sample)
-    with open(run.summary_json, "w") as fh:
-        json.dump(summary, fh, indent=1)
+    write_json(run.summary_json, summary, indent=1)   # atomic: the campaign takes a summary for a finished run
     label = f"{case.grid}, {case.normal_stress_Pa / 1e3:g} kPa, seed {case.seed}"
     plots.shear_curves([(csv_path, label)], run.shear_png)
     plots.fabric_evolution([(run.fabric_csv, label)], run.fabric_png)
