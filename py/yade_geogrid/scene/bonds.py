@@ -3,7 +3,7 @@ from yade import O
 from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, ForceResetter, Ig2_Box_Sphere_ScGeom,
                           Ig2_Sphere_Sphere_ScGeomNoIncrement, InteractionLoop,
                           Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys,
-                          Law2_ScGeom6D_ParallelBondPhys_ParallelBond, NewtonIntegrator,
+                          Law2_ScGeom6D_ParallelBondPhys_ParallelBond, NewtonIntegrator, PyRunner,
                           VerletInsertionSortCollider)
 
 
@@ -62,7 +62,6 @@ def bond_all(gap_factor=1.001):
 def insert_before_integrator(engine):
     """Insert `engine` into O.engines just before the NewtonIntegrator, which must be last
     (as in every engine list this package builds). Returns the engine."""
-    from yade.wrapper import NewtonIntegrator
     if not O.engines or not isinstance(O.engines[-1], NewtonIntegrator):
         raise ValueError("O.engines does not end with a NewtonIntegrator: insert the engine where it belongs by hand")
     O.engines = O.engines[:-1] + [engine, O.engines[-1]]
@@ -154,7 +153,6 @@ def pyrunner(fn, iter_period, label=None, initial_run=False):
     under a private name. The label must differ from that name: YADE publishes labelled
     engines in builtins too, and the engine would then call itself."""
     import builtins
-    from yade.wrapper import PyRunner
     name = f"_geogrid_fn_{id(fn)}"
     setattr(builtins, name, fn)
     extra = {} if label is None else {"label": label}
