@@ -93,6 +93,39 @@ def yade_collider():
     O.engines = eng
 
 
+def verlet_collider(sort_interactions=True):
+    """Replace the scene's collider (a YADE example's InsertionSortCollider) by this package's
+    VerletInsertionSortCollider with the same bound functors and stride settings, keeping its
+    label: what a user does to put it into a scene of their own."""
+    from yade.wrapper import Collider, VerletInsertionSortCollider
+    eng = list(O.engines)
+    k = [i for i, e in enumerate(eng) if isinstance(e, Collider)][0]
+    old = eng[k]
+    eng[k] = VerletInsertionSortCollider(list(old.boundDispatcher.functors), label=old.label,
+                                         verletDist=old.verletDist, targetInterv=old.targetInterv,
+                                         minSweepDistFactor=old.minSweepDistFactor,
+                                         updatingDispFactor=old.updatingDispFactor,
+                                         sortInteractions=sort_interactions)
+    O.engines = eng
+
+
+def dump_state(path):
+    """The scene's state for a comparison of two runs (benchmarks/collider_examples.py), as
+    an .npz: every body's id, position and velocity; every real interaction's ids, normal
+    and shear force."""
+    import numpy as np
+    ids = [b.id for b in O.bodies if b is not None]
+    pos = [tuple(O.bodies[i].state.pos) for i in ids]
+    vel = [tuple(O.bodies[i].state.vel) for i in ids]
+    inter = sorted((min(i.id1, i.id2), max(i.id1, i.id2), tuple(i.phys.normalForce), tuple(i.phys.shearForce))
+                   for i in O.interactions if i.isReal)
+    radii = [O.bodies[i].shape.radius for i in ids if O.bodies[i].shape.__class__.__name__ == "Sphere"]
+    np.savez(path, ids=np.array(ids), pos=np.array(pos), vel=np.array(vel),
+             pairs=np.array([(a, b) for a, b, _, _ in inter], dtype=np.int64).reshape(-1, 2),
+             fn=np.array([f for _, _, f, _ in inter]).reshape(-1, 3), fs=np.array([f for _, _, _, f in inter]).reshape(-1, 3),
+             r_min=min(radii), iter=O.iter)
+
+
 def interaction_kinds():
     """Counts of the scene's interactions by kind: parallel bonds (intact), real contacts
     grain-grain, grain-grid, grid-grid (unbonded), with a wall (box) and other, and the
@@ -237,6 +270,8 @@ def main(case, args):
         random.seed(1)   # the example draws its clumps with Python's random, unseeded
         run_yade_example(os.path.join(yade_examples, "clumps", "triax-basic-with-clumps.py"))
         info["source"] = "YADE examples/clumps/triax-basic-with-clumps.py, unchanged (GUI calls stubbed)"
+        if args.get("collider") == "verlet":
+            verlet_collider(args.get("sort_interactions", True))
     elif case == "yade-dem2020-drum":
         os.chdir(tempfile.mkdtemp(prefix="throughput_drum_"))
         drum_inputs(os.getcwd())
@@ -244,6 +279,8 @@ def main(case, args):
                          stop_before="O.resetTime()", argv=["0.001"])
         info["source"] = ("YADE examples/DEM2020Benchmark/Case2_rotating_drum_openmp.py, unchanged up to its run loop; "
                           "drum and particle files generated (drum_inputs)")
+        if args.get("collider") == "verlet":
+            verlet_collider(args.get("sort_interactions", True))
     elif case == "consolidate":
         from yade_geogrid.procedures import shearbox as sb, shearing, subballast
         from yade_geogrid.runs import direct_shear
@@ -316,6 +353,8 @@ def main(case, args):
                                         for d in newton.timingDeltas.data}
     O.timingEnabled = False
     info["interactions"] = interaction_kinds()
+    if args.get("dump"):
+        dump_state(args["dump"])
     info["collider"] = next(e.__class__.__name__ for e in O.engines if "Collider" in e.__class__.__name__)
     # the fastest block: on this shared virtual machine the same block of steps takes up to twice
     # as long from one minute to the next, and a disturbance only ever slows it down
