@@ -1,0 +1,64 @@
+"""Where a consolidation's unbalanced force sits: a shear run's prepared sample consolidated
+as the run does it (direct_shear.consolidate_prepared, with the run's own case settings from
+its state.json), stopped after STEPS steps of the consolidation if it has not settled by then;
+then the clumps with the largest resultant force (their members' contact forces plus their
+true weight), with their contacts, wall contacts, position, mass (scaled and true) and speed.
+Reads the run folder, writes nothing.
+
+Run:  scripts/yade -j1 -n -x benchmarks/consolidation_unbalanced.py RUN_DIR [STEPS] [TOP]
+      (STEPS default 20000, TOP default 12)
+"""
+import os
+import sys
+
+from yade import O, Vector3
+
+from yade_geogrid.analysis.run_folder import RunFolder
+from yade_geogrid.procedures import shearbox as sb, subballast
+from yade_geogrid.runs import direct_shear as ds
+from yade_geogrid.scene.materials import G
+
+
+def main(run_dir, steps, top):
+    folder = RunFolder(run_dir)
+    if not (folder.has_state() and os.path.exists(folder.prepared_scene)):
+        sys.exit(f"{run_dir}: expected a shear run's folder holding state.json and its prepared sample")
+    state = folder.read_state()
+    case = ds.ShearCase(**state.case)
+    consolidate = sb.consolidate
+
+    def limited(*a, **k):   # the run's consolidation, for at most `steps` steps
+        k["max_steps"] = steps
+        try:
+            return consolidate(*a, **k)
+        except RuntimeError as e:
+            print("not settled:", e, flush=True)
+    sb.consolidate = limited
+    ds.consolidate_prepared(run_dir, state, case.normal_stress_Pa, ds.shear_preset(case), progress=True)
+    f, true = O.forces.f, subballast.true_masses()
+    rows = []
+    for c in state.clump_ids:
+        b = O.bodies[c]
+        members = list(b.shape.members.keys())
+        res = sum((f(m) for m in members), Vector3(0, 0, 0)) + true.get(c, b.state.mass) * Vector3(0, 0, -G)
+        contacts = [i for m in members for i in O.bodies[m].intrs() if i.isReal]
+        walls = sum(1 for i in contacts if "Box" in (O.bodies[i.id1].shape.__class__.__name__,
+                                                    O.bodies[i.id2].shape.__class__.__name__))
+        rows.append((res.norm(), c, len(contacts), walls, b.state.pos, b.state.mass, true.get(c, b.state.mass),
+                     b.state.vel.norm()))
+    rows.sort(key=lambda r: -r[0])
+    total = sum(r[0] for r in rows)
+    print(f"step {O.iter}: unbalanced ratio {subballast.unbalanced_force_ratio(state.clump_ids):.3f}; "
+          f"sum of |resultant| {total:.3f} N over {len(rows)} clumps, the {top} largest hold "
+          f"{sum(r[0] for r in rows[:top]) / total:.0%}")
+    for r in rows[:top]:
+        print(f"  clump {r[1]}: |resultant| {r[0]:.3f} N, {r[2]} contacts ({r[3]} with walls), at "
+              f"({r[4][0]:.3f}, {r[4][1]:.3f}, {r[4][2]:.3f}) m, mass {r[5]:.4g} kg (true {r[6]:.4g}), speed {r[7]:.3g} m/s")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    main(sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else 20000, int(sys.argv[3]) if len(sys.argv) > 3 else 12)
+    sys.stdout.flush()
+    os._exit(0)
