@@ -207,3 +207,49 @@ def test_a_presets_levers_act_in_its_preparation_and_a_case_can_undo_its_mass_sc
     sb.load_scene(str(tmp_path / "off" / "checkpoint.yade.gz"))
     assert not [e for e in O.engines if isinstance(e, TrueWeight)]
     assert all(O.bodies[c].state.mass == pytest.approx(m, rel=1e-12) for c, m in true.items())
+
+
+def test_the_grids_mass_cap_follows_the_grains_step_after_the_stiffness_changed():
+    # a bonded 6 x 6 sheet on a fixed box with grains resting beside it, the sheet's mass scaled
+    # so that its step caps the time step, as a prepared sample holds it; then the contacts
+    # 100 x softer, as a stiffness number does before the consolidation. The grains' step is
+    # then about 10 x the old cap, and cap_grid_mass must measure it (not the old cap raised by
+    # the time stepper's 5 % per update) and scale the sheet's mass to match it.
+    import math
+    from yade.wrapper import GlobalStiffnessTimeStepper
+    from yade_geogrid.procedures import grids
+    grid = O.materials.append(materials.make_material(materials.GEOGRID))
+    grain = O.materials.append(materials.make_material(materials.SUBBALLAST.replace(kn_N_m=1e7, ks_N_m=5e6)))
+    r, R = 1e-3, 4e-3
+    ids = [O.bodies.append(utils.sphere((2 * r * i, 2 * r * j, r), r, material=grid)) for i in range(6) for j in range(6)]
+    O.bodies.append(utils.box((5 * r, 5 * r, -1e-3), (0.02, 0.02, 1e-3), fixed=True, material=grain))
+    grains = [O.bodies.append(utils.sphere((16 * r + 3 * R * i, 3 * R * j, R - 2e-9), R, material=grain))
+              for i in range(2) for j in range(2)]
+    eng = bonds.engines(damping=0.7, gravity=(0, 0, -9.81))
+    eng.insert(3, GlobalStiffnessTimeStepper(timestepSafetyCoefficient=0.8, timeStepUpdateInterval=50, label="timestepper"))
+    O.engines = eng
+    bonds.bond_all()
+    grids.scale_grid_mass(ids, 2.0)
+    grids.refresh_timestep(ids)
+    O.dt = 1e-7
+    O.run(3000, True)   # the grains rest on the box (overlap about their weight / kn), the step under the sheet's cap
+    old = O.dt
+    assert old == pytest.approx(grids.bonded_timestep(ids, 0.8), rel=1e-9)
+    levers.scale_contact_stiffness(0.01)
+    got = grids.cap_grid_mass(ids)
+    # the reference: the time stepper left to converge with the sheet held and no cap
+    ts = bonds.labelled("timestepper")
+    held = {i: O.bodies[i].state.blockedDOFs for i in ids}
+    for i in ids:
+        O.bodies[i].dynamic = False
+    ts.maxDt, ts.timeStepUpdateInterval = math.inf, 1
+    O.run(200, True)
+    reference = O.dt
+    assert reference > 5 * old   # softer contacts: a longer step for the grains
+    assert got["grains_timestep_s"] == pytest.approx(reference, rel=0.02)
+    assert got["grid_mass_scale"] == pytest.approx((got["grains_timestep_s"] / got["grid_true_timestep_s"]) ** 2, rel=1e-9)
+    assert got["grid_mass_scale"] > 10
+    for i, dofs in held.items():
+        O.bodies[i].dynamic = True
+        O.bodies[i].state.blockedDOFs = dofs
+    assert grids.bonded_timestep(ids, 0.8) == pytest.approx(got["grains_timestep_s"], rel=1e-9)

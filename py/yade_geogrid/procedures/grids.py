@@ -127,7 +127,8 @@ def bonded_timestep(ids, safety=0.8):
 def cap_grid_mass(ids):
     """Set the grid's mass scale anew for the grains' present time step (after the contact
     stiffness or the grains' masses changed): the grains' step is taken with the grid held
-    for two steps (the time stepper's, without the grid's cap), then the sheet's mass is
+    for two steps (the time stepper's, computed afresh, without the grid's cap and without
+    its limit on how fast the step may grow), then the sheet's mass is
     scaled by max(1, (dt_grains / dt_grid)^2), dt_grid its true critical step, its weight kept
     true (scale_grid_mass), and the time step capped at the sheet's (refresh_timestep).
     Returns the figures for the run's summary."""
@@ -141,7 +142,9 @@ def cap_grid_mass(ids):
     for i in ids:
         O.bodies[i].dynamic = False
     cap, every = ts.maxDt, ts.timeStepUpdateInterval
-    ts.maxDt, ts.timeStepUpdateInterval = math.inf, 1
+    # previousDt: YADE's stepper raises the step by at most 5 % per update, so two steps from
+    # under the old cap would measure that cap x 1.1025, not the grains' step
+    ts.maxDt, ts.timeStepUpdateInterval, ts.previousDt = math.inf, 1, math.inf
     O.run(2, True)
     dt_grains = O.dt
     ts.maxDt, ts.timeStepUpdateInterval = cap, every
