@@ -5,9 +5,11 @@ then the clumps with the largest resultant force (their members' contact forces 
 true weight), with their contacts, wall contacts, position, mass (scaled and true) and speed.
 Reads the run folder, writes nothing.
 
-Run:  scripts/yade -j1 -n -x benchmarks/consolidation_unbalanced.py RUN_DIR [STEPS] [TOP]
-      (STEPS default 20000, TOP default 12)
+Run:  scripts/yade -j1 -n -x benchmarks/consolidation_unbalanced.py RUN_DIR [STEPS] [TOP] [SAFETY]
+      (STEPS default 20000, TOP default 12; SAFETY: the time-step safety factor of the shear
+      box's engines, shearbox.engines(timestep_safety=...), default the package's 0.8)
 """
+import functools
 import os
 import sys
 
@@ -19,13 +21,17 @@ from yade_geogrid.runs import direct_shear as ds
 from yade_geogrid.scene.materials import G
 
 
-def main(run_dir, steps, top):
+def main(run_dir, steps, top, safety=None):
     folder = RunFolder(run_dir)
     if not (folder.has_state() and os.path.exists(folder.prepared_scene)):
         sys.exit(f"{run_dir}: expected a shear run's folder holding state.json and its prepared sample")
     state = folder.read_state()
     case = ds.ShearCase(**state.case)
     consolidate = sb.consolidate
+    if safety is not None:
+        if not 0 < safety <= 1:
+            sys.exit(f"SAFETY {safety} is invalid: expected a time-step safety factor in (0, 1]")
+        sb.engines = functools.partial(sb.engines, timestep_safety=safety)
 
     def limited(*a, **k):   # the run's consolidation, for at most `steps` steps
         k["max_steps"] = steps
@@ -59,6 +65,7 @@ def main(run_dir, steps, top):
 if __name__ == "__main__":
     if len(sys.argv) < 2:
         sys.exit(__doc__)
-    main(sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else 20000, int(sys.argv[3]) if len(sys.argv) > 3 else 12)
+    main(sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else 20000, int(sys.argv[3]) if len(sys.argv) > 3 else 12,
+         float(sys.argv[4]) if len(sys.argv) > 4 else None)
     sys.stdout.flush()
     os._exit(0)
