@@ -2,7 +2,7 @@
 (examples/clumps/triax-basic-with-clumps.py) and DEM2020's rotating drum
 (examples/DEM2020Benchmark/Case2_rotating_drum_openmp.py), each run unchanged with its
 InsertionSortCollider and again with VerletInsertionSortCollider (same bound functors and
-stride settings, benchmarks/throughput_case.verlet_collider), at 1 and 2 threads:
+stride settings, benchmarks/throughput_case.replace_collider), at 1 and 2 threads:
 
 - the time per step of each, in rounds run in the order a b b a ..., and their ratio
   (median of the rounds' ratios);

@@ -80,32 +80,18 @@ def drum_inputs(where, radius_m=0.075, length_m=0.05, segments=64, r_m=1.5e-3):
                     (f1 if x < 0 else f2).write(f"{x:.9g} {y:.9g} {z:.9g} {r_m:.9g}\n")
 
 
-def yade_collider():
-    """Replace the scene's collider by YADE's InsertionSortCollider with the same bound
-    functors and stride settings (verletDist, targetInterv, ...), keeping its label."""
-    from yade.wrapper import Collider, InsertionSortCollider
+def replace_collider(name):
+    """Replace the scene's collider by the YADE collider class `name` ("InsertionSortCollider",
+    or this package's "VerletInsertionSortCollider", as a user puts it into a scene of their
+    own) with the same bound functors and stride settings (verletDist, targetInterv, ...),
+    keeping its label."""
+    import yade.wrapper
     eng = list(O.engines)
-    k = [i for i, e in enumerate(eng) if isinstance(e, Collider)][0]
+    k = [i for i, e in enumerate(eng) if isinstance(e, yade.wrapper.Collider)][0]
     old = eng[k]
-    eng[k] = InsertionSortCollider(list(old.boundDispatcher.functors), label=old.label, verletDist=old.verletDist,
-                                   targetInterv=old.targetInterv, minSweepDistFactor=old.minSweepDistFactor,
-                                   updatingDispFactor=old.updatingDispFactor)
-    O.engines = eng
-
-
-def verlet_collider(sort_interactions=True):
-    """Replace the scene's collider (a YADE example's InsertionSortCollider) by this package's
-    VerletInsertionSortCollider with the same bound functors and stride settings, keeping its
-    label: what a user does to put it into a scene of their own."""
-    from yade.wrapper import Collider, VerletInsertionSortCollider
-    eng = list(O.engines)
-    k = [i for i, e in enumerate(eng) if isinstance(e, Collider)][0]
-    old = eng[k]
-    eng[k] = VerletInsertionSortCollider(list(old.boundDispatcher.functors), label=old.label,
-                                         verletDist=old.verletDist, targetInterv=old.targetInterv,
-                                         minSweepDistFactor=old.minSweepDistFactor,
-                                         updatingDispFactor=old.updatingDispFactor,
-                                         sortInteractions=sort_interactions)
+    eng[k] = getattr(yade.wrapper, name)(list(old.boundDispatcher.functors), label=old.label, verletDist=old.verletDist,
+                                         targetInterv=old.targetInterv, minSweepDistFactor=old.minSweepDistFactor,
+                                         updatingDispFactor=old.updatingDispFactor)
     O.engines = eng
 
 
@@ -224,7 +210,7 @@ def yade_stack():
     eng[k] = InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom()], [Ip2_FrictMat_FrictMat_FrictPhys(kn=kn, ks=ks)],
                              [Law2_ScGeom_FrictPhys_CundallStrack()])
     O.engines = eng
-    yade_collider()
+    replace_collider("InsertionSortCollider")
 
 
 def hexa_scene(radius_m):
@@ -271,7 +257,7 @@ def main(case, args):
         run_yade_example(os.path.join(yade_examples, "clumps", "triax-basic-with-clumps.py"))
         info["source"] = "YADE examples/clumps/triax-basic-with-clumps.py, unchanged (GUI calls stubbed)"
         if args.get("collider") == "verlet":
-            verlet_collider(args.get("sort_interactions", True))
+            replace_collider("VerletInsertionSortCollider")
     elif case == "yade-dem2020-drum":
         os.chdir(tempfile.mkdtemp(prefix="throughput_drum_"))
         drum_inputs(os.getcwd())
@@ -280,7 +266,7 @@ def main(case, args):
         info["source"] = ("YADE examples/DEM2020Benchmark/Case2_rotating_drum_openmp.py, unchanged up to its run loop; "
                           "drum and particle files generated (drum_inputs)")
         if args.get("collider") == "verlet":
-            verlet_collider(args.get("sort_interactions", True))
+            replace_collider("VerletInsertionSortCollider")
     elif case == "consolidate":
         from yade_geogrid.procedures import shearbox as sb, shearing, subballast
         from yade_geogrid.runs import direct_shear
@@ -306,14 +292,14 @@ def main(case, args):
             O.interactions.clear()   # YADE's stack starts from the positions alone (no bonds: unreinforced samples)
             yade_stack()
         elif args.get("collider") == "yade":   # the package's stack with YADE's collider
-            yade_collider()
+            replace_collider("InsertionSortCollider")
         info["source"] = f"quick unreinforced sample {args['sample']}, consolidated, sheared at {v:g} m/s"
     elif case == "hexa":
         hexa_scene(args["radius_m"])
         if args["stack"] == "yade":
             yade_stack()
         elif args.get("collider") == "yade":
-            yade_collider()
+            replace_collider("InsertionSortCollider")
         info["source"] = f"regular hexagonal packing of {args['radius_m'] * 1e3:g} mm spheres in the quick box"
     else:
         sys.exit(f"throughput_case.py: case {case!r} is unknown: expected yade-clump-triax, yade-dem2020-drum, "
