@@ -6,11 +6,15 @@ into slabs along x, one per worker rank (rank 0, mpy's master, keeps the floor).
 with the YADE of `scripts/bootstrap --mpi`; benchmarks/mpi_probe.sh runs every case both ways.
 CASE: spheres | clumps (two-sphere clumps, each wholly in one subdomain) | split_clumps (a
 clump's second member in the next subdomain) | bonds (spheres, and a row of parallel-bonded
-spheres across every subdomain, both ends held, sagging under its weight).
+spheres across every subdomain, both ends held, sagging under its weight) | servo (spheres
+under a plate held at 2 kPa by NormalStressServo, the plate on the master: under mpy with
+the servo's parallelMode, its force and stiffness summed over the ranks, and
+mpy.MASTER_UPDATE_STATES so that the plate's motion reaches the workers).
 PROBE_OWN_COLLIDER=1 keeps the package's VerletInsertionSortCollider; PROBE_MERGE=1 merges
 the subdomains into the master at the end (mpirun(withMerge=True)).
-Prints RESULT (bodies, real interactions, the floor's force, the grains' mean height) and,
-for bonds, ROW (the bonded spheres' heights)."""
+Prints RESULT (bodies, real interactions, the floor's force, the grains' mean height; for
+servo also the plate's height and measured stress) and, for bonds, ROW (the bonded spheres'
+heights)."""
 import json, os, sys
 from yade import O, utils, Vector3
 from yade.wrapper import *
@@ -52,7 +56,23 @@ if case == "bonds":   # a bonded row of spheres spanning the subdomains, both en
     bonds.bond_all(gap_factor=1.05)
     ids += [(row[k], [], k) for k in range(nx)]
 ROW = row if case == "bonds" else []
+servo = None
+if case == "servo":   # a plate 1 mm above the highest grain, pushed down to 2 kPa
+    top = max(O.bodies[b].state.pos[2] for (b, m, i) in ids) + r
+    lx, ly = nx * 2.2 * r, ny * 2.2 * r
+    plate = O.bodies.append(utils.box((lx / 2 - 1.1 * r, ly / 2 - 1.1 * r, top + 0.001 + 0.005), (lx / 2, ly / 2, 0.005),
+                                      fixed=False, material=mat))
+    O.bodies[plate].state.blockedDOFs = "xyzXYZ"
+    servo = NormalStressServo(ids=[plate], targetStress=2e3, area=lx * ly, maxVelocity=0.05, label="servo",
+                              parallelMode=rank is not None)
+    k = [n for n, e in enumerate(O.engines) if e.__class__.__name__ == "NewtonIntegrator"][0]
+    O.engines = O.engines[:k] + [servo] + O.engines[k:]
 O.dt = 0.2 * utils.PWaveTimeStep()
+
+
+def servo_result():
+    return dict(plate_z=O.bodies[servo.ids[0]].state.pos[2], stress=servo.measuredStress, stiffness=servo.contactStiffness) if servo else {}
+
 
 if rank is not None:
     per = nx // workers
@@ -64,6 +84,7 @@ if rank is not None:
     from yade import mpy as mp
     mp.ACCUMULATE_FORCES = True
     mp.VERBOSE_OUTPUT = False
+    mp.MASTER_UPDATE_STATES = servo is not None or os.getenv("PROBE_MASTER_STATES", "0") == "1"   # the master's plate, moved by the servo, sent to the workers
     merge = os.getenv("PROBE_MERGE", "0") == "1"
     mp.mpirun(steps, withMerge=merge)
     if merge:
@@ -84,7 +105,7 @@ if rank is not None:
             print("ROW", json.dumps([round(rz[b], 9) for b in ROW]), flush=True)
         if mp.rank == 0:
             print("RESULT", json.dumps(dict(case=case, ranks=size, merged=False, iter=O.iter, grains=n, real=nr,
-                                            floor_fz=O.forces.f(floor)[2], mean_z=z / max(n, 1))), flush=True)
+                                            floor_fz=O.forces.f(floor)[2], mean_z=z / max(n, 1), **servo_result())), flush=True)
     mp.MPI.Finalize()
 else:
     O.run(steps, True)
@@ -93,5 +114,6 @@ else:
     zs = sorted((O.bodies[b].state.pos[2] for (b, m, i) in ids))
     print("RESULT", json.dumps(dict(case=case, ranks=1, iter=O.iter, bodies=len(O.bodies),
                                     real=sum(1 for x in O.interactions if x.isReal),
-                                    floor_fz=O.forces.f(floor, True)[2], mean_z=sum(zs) / len(zs))), flush=True)
+                                    floor_fz=O.forces.f(floor, True)[2], mean_z=sum(zs) / len(zs), **servo_result())),
+          flush=True)
 os._exit(0)

@@ -19,7 +19,7 @@ run() {  # label, command...
   grep -E "Signal: |yade::[A-Za-z]+::[A-Za-z]+" "$log" | head -2 | sed 's/.*\(yade::[A-Za-z:]*\).*/  in \1/;s/.*Signal: /  signal: /' | sort -u
 }
 mpi=(mpiexec --allow-run-as-root --oversubscribe -n 3 "$yade_exe" -n -x "$here/benchmarks/mpi_probe.py")
-for c in spheres clumps split_clumps bonds; do
+for c in spheres clumps split_clumps bonds servo; do
   run "$c serial" "$yade_exe" -n -x "$here/benchmarks/mpi_probe.py" "$c" "$steps" 2
   run "$c 3 ranks" "${mpi[@]}" "$c" "$steps"
 done

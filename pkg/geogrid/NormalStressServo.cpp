@@ -5,6 +5,10 @@
 #include <core/State.hpp>
 #include <pkg/common/NormShearPhys.hpp>
 
+#ifdef YADE_MPI
+#include <mpi.h>
+#endif
+
 namespace yade {
 
 YADE_PLUGIN((NormalStressServo));
@@ -68,6 +72,19 @@ Real NormalStressServo::sumContactStiffness()
 	return k;
 }
 
+Real NormalStressServo::overRanks(Real local)
+{
+	if (!parallelMode) return local;
+#ifdef YADE_MPI
+	double mine = static_cast<double>(local), all = 0;
+	MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_SUM, scene->getComm());
+	return static_cast<Real>(all);
+#else
+	throw std::runtime_error("NormalStressServo.parallelMode is True, but this YADE is built without MPI: expected False, or a YADE "
+	                         "built with its MPI feature (scripts/bootstrap --mpi)");
+#endif
+}
+
 void NormalStressServo::action()
 {
 	if (std::isnan(startPosition[0])) {
@@ -75,9 +92,9 @@ void NormalStressServo::action()
 		startPosition = Body::byId(ids[0], scene)->state->pos;
 	}
 	scene->forces.sync();
-	measuredStress = plateForceAlongPush() / area;
+	measuredStress = overRanks(plateForceAlongPush()) / area;
 	if (stiffnessIter < 0 || scene->iter - stiffnessIter >= stiffnessInterval) {
-		const Real now   = sumContactStiffness();
+		const Real now   = overRanks(sumContactStiffness());
 		touching         = now > 0;
 		contactStiffness = geogrid::servo::smoothedStiffness(contactStiffness, now, stiffnessMemory);
 		stiffnessIter    = scene->iter;

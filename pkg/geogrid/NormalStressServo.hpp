@@ -16,6 +16,7 @@ public:
 private:
 	void checkPlate();
 	Real plateForceAlongPush(); // force the sample exerts on the plate, against the push [N]
+	Real overRanks(Real local); // the sum over the MPI ranks with parallelMode, else `local`
 	Real sumContactStiffness();
 
 public:
@@ -46,6 +47,7 @@ public:
 		((Real, velocity, 0, Attr::readonly, "Plate speed set in the last step along :yref:`axis<NormalStressServo.axis>` [m/s] (positive: towards the sample)."))
 		((Real, displacement, 0, Attr::readonly, "Plate displacement since the servo's first step along :yref:`axis<NormalStressServo.axis>` [m] (positive: towards the sample, i.e. compression; negative: the sample dilates)."))
 		((Vector3r, startPosition, Vector3r(std::numeric_limits<Real>::quiet_NaN(), 0, 0), Attr::readonly, "Position of the first plate body at the servo's first step [m]."))
+		((bool, parallelMode, false, , "Under yade.mpy (a YADE built with MPI): the plate's force and Σkn are the sums over the ranks (MPI_Allreduce), each rank holding the contacts of its own subdomain's bodies with the plate; every rank runs the servo at the same step. The plate lives on the master (subdomain 0), and yade.mpy sends it to the workers only with ``mpy.MASTER_UPDATE_STATES = True``. True without MPI is an error at the first step. Default False."))
 		((long, stiffnessIter, -1, (Attr::readonly | Attr::noSave), "Iteration of the last Σkn update."))
 	);
 	// clang-format on

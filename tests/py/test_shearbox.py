@@ -235,6 +235,22 @@ def test_bad_plate_rejected_before_any_step():
         sb.build_box(GEOM, moving="middle")
 
 
+def test_parallel_servo_without_mpi_is_refused_at_its_first_step():
+    # parallelMode sums the plate's force and stiffness over MPI ranks: in a YADE built
+    # without MPI (CI's) it is an error naming the setting, before the plate moves
+    import yade.config
+    if "MPI" in yade.config.features:
+        pytest.skip("this YADE has MPI: parallelMode is valid here (benchmarks/mpi_probe.py servo)")
+    box = sb.build_box(GEOM)
+    servo = NormalStressServo(ids=[box.plate], targetStress=TARGET, area=GEOM.area_m2, parallelMode=True)
+    O.engines = sb.engines(box, servo)
+    O.dt = 1e-6
+    z0 = O.bodies[box.plate].state.pos[2]
+    with pytest.raises(RuntimeError, match="parallelMode is True, but this YADE is built without MPI"):
+        O.step()
+    assert O.bodies[box.plate].state.pos[2] == z0 and servo.velocity == 0
+
+
 def test_load_scene_names_a_missing_file(tmp_path):
     with pytest.raises(FileNotFoundError, match="nothing-here.yade.gz not found"):
         sb.load_scene(str(tmp_path / "nothing-here.yade.gz"))
