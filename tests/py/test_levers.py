@@ -209,13 +209,12 @@ def test_a_presets_levers_act_in_its_preparation_and_a_case_can_undo_its_mass_sc
     assert all(O.bodies[c].state.mass == pytest.approx(m, rel=1e-12) for c, m in true.items())
 
 
-def test_the_grids_mass_cap_follows_the_grains_step_after_the_stiffness_changed():
-    # a bonded 6 x 6 sheet on a fixed box with grains resting beside it, the sheet's mass scaled
-    # so that its step caps the time step, as a prepared sample holds it; then the contacts
-    # 100 x softer, as a stiffness number does before the consolidation. The grains' step is
-    # then about 10 x the old cap, and cap_grid_mass must measure it (not the old cap raised by
-    # the time stepper's 5 % per update) and scale the sheet's mass to match it.
-    import math
+def _sheet_beside_grains(sheet_mass_scale):
+    """A bonded 6 x 6 sheet on a fixed box with four grains beside it, after 3000 steps from
+    O.dt = 1e-7 under a GlobalStiffnessTimeStepper (safety 0.8, updated every 50 steps). With
+    a mass scale the sheet is dynamic and its step caps the time step, as in a prepared sample;
+    with None it is held still, as through the preparation's soft stages, and the step is
+    still growing from 1e-7 s at the stepper's 5 % per update. Returns the sheet's ids."""
     from yade.wrapper import GlobalStiffnessTimeStepper
     from yade_geogrid.procedures import grids
     grid = O.materials.append(materials.make_material(materials.GEOGRID))
@@ -223,33 +222,80 @@ def test_the_grids_mass_cap_follows_the_grains_step_after_the_stiffness_changed(
     r, R = 1e-3, 4e-3
     ids = [O.bodies.append(utils.sphere((2 * r * i, 2 * r * j, r), r, material=grid)) for i in range(6) for j in range(6)]
     O.bodies.append(utils.box((5 * r, 5 * r, -1e-3), (0.02, 0.02, 1e-3), fixed=True, material=grain))
-    grains = [O.bodies.append(utils.sphere((16 * r + 3 * R * i, 3 * R * j, R - 2e-9), R, material=grain))
-              for i in range(2) for j in range(2)]
+    for i in range(2):
+        for j in range(2):
+            O.bodies.append(utils.sphere((16 * r + 3 * R * i, 3 * R * j, R - 2e-9), R, material=grain))
     eng = bonds.engines(damping=0.7, gravity=(0, 0, -9.81))
     eng.insert(3, GlobalStiffnessTimeStepper(timestepSafetyCoefficient=0.8, timeStepUpdateInterval=50, label="timestepper"))
     O.engines = eng
     bonds.bond_all()
-    grids.scale_grid_mass(ids, 2.0)
-    grids.refresh_timestep(ids)
+    if sheet_mass_scale is None:
+        for i in ids:
+            O.bodies[i].dynamic = False
+    else:
+        grids.scale_grid_mass(ids, sheet_mass_scale)
+        grids.refresh_timestep(ids)
     O.dt = 1e-7
-    O.run(3000, True)   # the grains rest on the box (overlap about their weight / kn), the step under the sheet's cap
+    if sheet_mass_scale is None:   # the step grows from 1e-7 s by the stepper's 5 % per update
+        bonds.labelled("timestepper").previousDt = O.dt
+    O.run(3000, True)   # the grains rest on the box (overlap about their weight / kn)
+    return ids
+
+
+def _converged_grains_step(ids):
+    """The reference for the grains' step: the time stepper left to converge over 200 steps,
+    updated every step, with the sheet held and no cap; the sheet's state is restored."""
+    import math
+    ts = bonds.labelled("timestepper")
+    held = {i: (O.bodies[i].dynamic, O.bodies[i].state.blockedDOFs) for i in ids}
+    for i in ids:
+        O.bodies[i].dynamic = False
+    cap, every = ts.maxDt, ts.timeStepUpdateInterval
+    ts.maxDt, ts.timeStepUpdateInterval = math.inf, 1
+    O.run(200, True)
+    ts.maxDt, ts.timeStepUpdateInterval = cap, every
+    for i, (dynamic, dofs) in held.items():
+        O.bodies[i].dynamic = dynamic
+        O.bodies[i].state.blockedDOFs = dofs
+    return O.dt
+
+
+def test_the_grids_mass_cap_follows_the_grains_step_after_the_stiffness_changed():
+    # the sheet's mass scaled so that its step caps the time step, as a prepared sample holds
+    # it; then the contacts 100 x softer, as a stiffness number does before the consolidation.
+    # The grains' step is then about 10 x the old cap, and cap_grid_mass must measure it (not
+    # the old cap raised by the time stepper's 5 % per update) and scale the sheet's mass to match.
+    from yade_geogrid.procedures import grids
+    ids = _sheet_beside_grains(sheet_mass_scale=2.0)
     old = O.dt
     assert old == pytest.approx(grids.bonded_timestep(ids, 0.8), rel=1e-9)
     levers.scale_contact_stiffness(0.01)
     got = grids.cap_grid_mass(ids)
-    # the reference: the time stepper left to converge with the sheet held and no cap
-    ts = bonds.labelled("timestepper")
-    held = {i: O.bodies[i].state.blockedDOFs for i in ids}
-    for i in ids:
-        O.bodies[i].dynamic = False
-    ts.maxDt, ts.timeStepUpdateInterval = math.inf, 1
-    O.run(200, True)
-    reference = O.dt
+    reference = _converged_grains_step(ids)
     assert reference > 5 * old   # softer contacts: a longer step for the grains
+    # 2 %: the stepper's step after two updates against after 200, the grains barely moving
     assert got["grains_timestep_s"] == pytest.approx(reference, rel=0.02)
     assert got["grid_mass_scale"] == pytest.approx((got["grains_timestep_s"] / got["grid_true_timestep_s"]) ** 2, rel=1e-9)
     assert got["grid_mass_scale"] > 10
-    for i, dofs in held.items():
-        O.bodies[i].dynamic = True
-        O.bodies[i].state.blockedDOFs = dofs
+    assert all(O.bodies[i].dynamic for i in ids)
     assert grids.bonded_timestep(ids, 0.8) == pytest.approx(got["grains_timestep_s"], rel=1e-9)
+
+
+def test_the_grids_release_measures_the_grains_step_afresh():
+    # the sheet held still through the soft stages while the time step is still growing by the
+    # stepper's 5 % per update (from 1e-7 s: 1.05^60 after 3000 steps, still far below the
+    # grains' step); the release must scale the sheet for the grains' own step, not for the
+    # step the stepper has reached
+    from types import SimpleNamespace
+    from yade_geogrid.procedures import grids, stages
+    ids = _sheet_beside_grains(sheet_mass_scale=None)
+    before = O.dt
+    run = SimpleNamespace(grid=SimpleNamespace(grid=SimpleNamespace(ids=ids), secured=[]),
+                          preset=SimpleNamespace(grid_mass_scale=None))
+    got = stages.release_grid(run)
+    reference = _converged_grains_step(ids)
+    assert reference > 2 * before
+    assert got.grains_timestep_s == pytest.approx(reference, rel=0.02)   # as for the mass cap above
+    assert got.grid_mass_scale == pytest.approx((got.grains_timestep_s / got.grid_true_timestep_s) ** 2, rel=1e-9)
+    assert all(O.bodies[i].dynamic for i in ids)
+    assert got.timestep_after_release_s == pytest.approx(grids.bonded_timestep(ids, 0.8), rel=1e-9)

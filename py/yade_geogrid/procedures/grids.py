@@ -124,35 +124,42 @@ def bonded_timestep(ids, safety=0.8):
     return 1.41044 * safety * math.sqrt(dt)
 
 
-def cap_grid_mass(ids):
-    """Set the grid's mass scale anew for the grains' present time step (after the contact
-    stiffness or the grains' masses changed): the grains' step is taken with the grid held
-    for two steps (the time stepper's, computed afresh, without the grid's cap and without
-    its limit on how fast the step may grow), then the sheet's mass is
-    scaled by max(1, (dt_grains / dt_grid)^2), dt_grid its true critical step, its weight kept
-    true (scale_grid_mass), and the time step capped at the sheet's (refresh_timestep).
-    Returns the figures for the run's summary."""
+def grains_timestep(ids):
+    """The grains' critical time step: the scene's GlobalStiffnessTimeStepper computed afresh
+    over two steps with the grid spheres `ids` held (not dynamic, so that the stepper leaves
+    them out), without the grid's cap (maxDt) and without the stepper's limit on how fast the
+    step may grow (at most 5 % per update from previousDt, which would measure the old step x
+    1.1025 instead). The spheres' dynamic flag and blocked DOFs, the cap and the update
+    interval are restored; O.dt is left at the measured step (s)."""
     from yade import O
     from ..scene import bonds
     ts = bonds.engines_of("GlobalStiffnessTimeStepper")
     if not ts:
-        raise RuntimeError("cap_grid_mass: no GlobalStiffnessTimeStepper in O.engines to take the grains' time step from")
+        raise RuntimeError("grains_timestep: no GlobalStiffnessTimeStepper in O.engines to take the grains' time step from")
     ts = ts[0]
-    held = {i: O.bodies[i].state.blockedDOFs for i in ids}
+    held = {i: (O.bodies[i].dynamic, O.bodies[i].state.blockedDOFs) for i in ids}
     for i in ids:
         O.bodies[i].dynamic = False
     cap, every = ts.maxDt, ts.timeStepUpdateInterval
-    # previousDt: YADE's stepper raises the step by at most 5 % per update, so two steps from
-    # under the old cap would measure that cap x 1.1025, not the grains' step
     ts.maxDt, ts.timeStepUpdateInterval, ts.previousDt = math.inf, 1, math.inf
     O.run(2, True)
-    dt_grains = O.dt
     ts.maxDt, ts.timeStepUpdateInterval = cap, every
-    for i, dofs in held.items():
-        O.bodies[i].dynamic = True
+    for i, (dynamic, dofs) in held.items():
+        O.bodies[i].dynamic = dynamic
         O.bodies[i].state.blockedDOFs = dofs
+    return O.dt
+
+
+def cap_grid_mass(ids):
+    """Set the grid's mass scale anew for the grains' present time step (after the contact
+    stiffness or the grains' masses changed): the grains' step (grains_timestep), then the
+    sheet's mass scaled by max(1, (dt_grains / dt_grid)^2), dt_grid its true critical step, its
+    weight kept true (scale_grid_mass), and the time step capped at the sheet's
+    (refresh_timestep). Returns the figures for the run's summary."""
+    from ..scene import bonds
+    dt_grains = grains_timestep(ids)
     scale_grid_mass(ids, 1.0)
-    dt_grid = bonded_timestep(ids, ts.timestepSafetyCoefficient)
+    dt_grid = bonded_timestep(ids, bonds.engines_of("GlobalStiffnessTimeStepper")[0].timestepSafetyCoefficient)
     scale = max(1.0, (dt_grains / dt_grid) ** 2)
     scale_grid_mass(ids, scale)
     refresh_timestep(ids)

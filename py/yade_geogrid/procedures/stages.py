@@ -244,13 +244,8 @@ def release_grid(run: Preparation, mass_scale=None) -> Optional["ReleaseReport"]
     inst = run.grid
     mass_scale = run.preset.grid_mass_scale if mass_scale is None else mass_scale
     t1, it0 = time.time(), O.iter
-    O.run(1, True)      # the time stepper's dt for the grains alone (the grid is not dynamic yet)
     ts = bonds.engines_of("GlobalStiffnessTimeStepper")
-    if ts:
-        ts[0].timeStepUpdateInterval, every = 1, ts[0].timeStepUpdateInterval
-        O.run(1, True)
-        ts[0].timeStepUpdateInterval = every
-    dt_grains = O.dt
+    dt_grains = grids.grains_timestep(inst.grid.ids) if ts else O.dt
     for i in inst.grid.ids:
         O.bodies[i].dynamic = True
         O.bodies[i].state.vel = O.bodies[i].state.angVel = (0, 0, 0)
