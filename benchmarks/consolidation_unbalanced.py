@@ -13,12 +13,11 @@ import functools
 import os
 import sys
 
-from yade import O, Vector3
+from yade import O
 
 from yade_geogrid.analysis.run_folder import RunFolder
 from yade_geogrid.procedures import shearbox as sb, subballast
 from yade_geogrid.runs import direct_shear as ds
-from yade_geogrid.scene.materials import G
 
 
 def main(run_dir, steps, top, safety=None):
@@ -41,12 +40,11 @@ def main(run_dir, steps, top, safety=None):
             print("not settled:", e, flush=True)
     sb.consolidate = limited
     ds.consolidate_prepared(run_dir, state, case.normal_stress_Pa, ds.shear_preset(case), progress=True)
-    f, true = O.forces.f, subballast.true_masses()
+    true = subballast.true_masses()
     rows = []
-    for c in state.clump_ids:
+    for c, res in zip(state.clump_ids, subballast.clump_resultants(state.clump_ids)):
         b = O.bodies[c]
         members = list(b.shape.members.keys())
-        res = sum((f(m) for m in members), Vector3(0, 0, 0)) + true.get(c, b.state.mass) * Vector3(0, 0, -G)
         contacts = [i for m in members for i in O.bodies[m].intrs() if i.isReal]
         walls = sum(1 for i in contacts if "Box" in (O.bodies[i.id1].shape.__class__.__name__,
                                                     O.bodies[i.id2].shape.__class__.__name__))

@@ -50,6 +50,22 @@ def test_clump_mass_centre_and_inertia_are_those_of_the_union(k):
     assert sum(O.bodies[i].state.mass for i in ids) > 1.2 * b.state.mass
 
 
+def test_clump_resultant_is_the_members_forces_plus_the_weight():
+    # forces put on two members by hand (no contact, no engine resets them between the calls):
+    # the resultant is their sum plus m g, to round-off
+    from yade import Vector3
+    cid, ids, _, _ = one_clump()
+    m = O.bodies[cid].state.mass
+    g = (0, 0, -materials.G)
+    assert tuple(sbl.clump_resultants([cid], g)[0]) == pytest.approx((0, 0, -m * materials.G), rel=1e-12)
+    O.forces.addF(ids[0], Vector3(1.0, -2.0, 0.5))
+    O.forces.addF(ids[-1], Vector3(0.25, 0.0, -1.5))
+    got = sbl.clump_resultants([cid], g)[0]
+    assert tuple(got) == pytest.approx((1.25, -2.0, -1.0 - m * materials.G), rel=1e-12)
+    # the unbalanced ratio over no contact at all is infinite, not a division by zero
+    assert sbl.unbalanced_force_ratio([cid], g) == float("inf")
+
+
 def test_free_clump_keeps_its_shape_energy_and_angular_momentum():
     cid, ids, _, _ = one_clump()
     b = O.bodies[cid]

@@ -182,18 +182,25 @@ def check_calm(ids, stage, max_speed_m_s=20.0):
     return True
 
 
+def clump_resultants(clump_ids, gravity=(0, 0, -G)):
+    """The resultant force on each clump [N, Vector3]: its members' contact forces of the last
+    step plus its weight, the true one for a mass-scaled grain (true_masses)."""
+    from yade import O, Vector3
+    gv = Vector3(*gravity)
+    f = O.forces.f
+    weight = true_masses()
+    return [sum((f(m) for m in O.bodies[c].shape.members.keys()), Vector3(0, 0, 0))
+            + weight.get(c, O.bodies[c].state.mass) * gv for c in clump_ids]
+
+
 def unbalanced_force_ratio(clump_ids, gravity=(0, 0, -G)):
     """Mean |resultant force| on the clumps (their members' contact forces plus weight) over the
     mean contact-force magnitude over the contacts that touch a grain (a geogrid's bonds, which
     carry no force in a stress-free sheet, and wall-grid contacts are left out). (YADE's
     utils.unbalancedForce() counts a clump's weight alone when it is called between steps, as
     the clump's own force slot is then empty, and averages over every interaction.)"""
-    from yade import O, Vector3
-    gv = Vector3(*gravity)
-    f = O.forces.f
-    weight = true_masses()   # mass-scaled grains weigh their true mass
-    res = [(sum((f(m) for m in O.bodies[c].shape.members.keys()), Vector3(0, 0, 0))
-            + weight.get(c, O.bodies[c].state.mass) * gv).norm() for c in clump_ids]
+    from yade import O
+    res = [r.norm() for r in clump_resultants(clump_ids, gravity)]
     b = O.bodies
     contact = [(I.phys.normalForce + I.phys.shearForce).norm() for I in O.interactions
                if I.isReal and (b[I.id1].isClumpMember or b[I.id2].isClumpMember)]
