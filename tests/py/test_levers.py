@@ -244,19 +244,13 @@ def _sheet_beside_grains(sheet_mass_scale):
 
 def _converged_grains_step(ids):
     """The reference for the grains' step: the time stepper left to converge over 200 steps,
-    updated every step, with the sheet held and no cap; the sheet's state is restored."""
+    updated every step, with the sheet held (left so) and no cap."""
     import math
     ts = bonds.labelled("timestepper")
-    held = {i: (O.bodies[i].dynamic, O.bodies[i].state.blockedDOFs) for i in ids}
     for i in ids:
         O.bodies[i].dynamic = False
-    cap, every = ts.maxDt, ts.timeStepUpdateInterval
     ts.maxDt, ts.timeStepUpdateInterval = math.inf, 1
     O.run(200, True)
-    ts.maxDt, ts.timeStepUpdateInterval = cap, every
-    for i, (dynamic, dofs) in held.items():
-        O.bodies[i].dynamic = dynamic
-        O.bodies[i].state.blockedDOFs = dofs
     return O.dt
 
 
@@ -271,14 +265,15 @@ def test_the_grids_mass_cap_follows_the_grains_step_after_the_stiffness_changed(
     assert old == pytest.approx(grids.bonded_timestep(ids, 0.8), rel=1e-9)
     levers.scale_contact_stiffness(0.01)
     got = grids.cap_grid_mass(ids)
+    assert all(O.bodies[i].dynamic for i in ids)
+    cap = grids.bonded_timestep(ids, 0.8)
     reference = _converged_grains_step(ids)
     assert reference > 5 * old   # softer contacts: a longer step for the grains
     # 2 %: the stepper's step after two updates against after 200, the grains barely moving
     assert got["grains_timestep_s"] == pytest.approx(reference, rel=0.02)
     assert got["grid_mass_scale"] == pytest.approx((got["grains_timestep_s"] / got["grid_true_timestep_s"]) ** 2, rel=1e-9)
     assert got["grid_mass_scale"] > 10
-    assert all(O.bodies[i].dynamic for i in ids)
-    assert grids.bonded_timestep(ids, 0.8) == pytest.approx(got["grains_timestep_s"], rel=1e-9)
+    assert cap == pytest.approx(got["grains_timestep_s"], rel=1e-9)
 
 
 def test_the_grids_release_measures_the_grains_step_afresh():
@@ -293,9 +288,9 @@ def test_the_grids_release_measures_the_grains_step_afresh():
     run = SimpleNamespace(grid=SimpleNamespace(grid=SimpleNamespace(ids=ids), secured=[]),
                           preset=SimpleNamespace(grid_mass_scale=None))
     got = stages.release_grid(run)
+    assert all(O.bodies[i].dynamic for i in ids)
+    assert got.timestep_after_release_s == pytest.approx(grids.bonded_timestep(ids, 0.8), rel=1e-9)
+    assert got.grid_mass_scale == pytest.approx((got.grains_timestep_s / got.grid_true_timestep_s) ** 2, rel=1e-9)
     reference = _converged_grains_step(ids)
     assert reference > 2 * before
     assert got.grains_timestep_s == pytest.approx(reference, rel=0.02)   # as for the mass cap above
-    assert got.grid_mass_scale == pytest.approx((got.grains_timestep_s / got.grid_true_timestep_s) ** 2, rel=1e-9)
-    assert all(O.bodies[i].dynamic for i in ids)
-    assert got.timestep_after_release_s == pytest.approx(grids.bonded_timestep(ids, 0.8), rel=1e-9)
