@@ -68,7 +68,7 @@ if(YADE_BUILD_DIR)
   # The package's numpy layer (sheets, records, the report, the quasi-static check) with no
   # YADE on the path at all, as a user's plain python3 runs it.
   set(_py_plain ${_py_dir}/test_sheets.py ${_py_dir}/test_records.py ${_py_dir}/test_report.py ${_py_dir}/test_run_folder.py
-      ${_py_dir}/test_quasi_static_check.py ${_py_dir}/test_machine.py)
+      ${_py_dir}/test_quasi_static_check.py ${_py_dir}/test_machine.py ${_py_dir}/test_findings.py)
   add_test(NAME python_without_yade COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${_py_plain})
   set_tests_properties(python_without_yade PROPERTIES
                        ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/py;GEOGRID_WITHOUT_YADE=1" TIMEOUT 600)

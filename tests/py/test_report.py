@@ -78,3 +78,16 @@ def test_micromechanics_table_from_the_summaries(built):
     assert all(v is None for v in table["none_6.7kPa"]["micromechanics"].values())
     text = open(os.path.join(runs, "REPORT.md")).read()
     assert "## Micromechanics" in text and "| none_6.7kPa | - | - |" in text
+
+
+def test_the_report_states_what_the_figures_show(built):
+    # one TG3 seed against three unreinforced ones: rankings without a verdict, and one seed's
+    # figures without a spread (no 'nan' anywhere)
+    runs, table, out = built
+    text = open(os.path.join(runs, "REPORT.md")).read()
+    section = text.split("## What the figures show", 1)[1].split("## Micromechanics", 1)[0]
+    assert "mean tau/sigma_n over eps_s = 2-10 %, highest first:" in section
+    assert "with one seed the spread is not known" in section
+    assert "a run stopped before 10 %" in section        # the tiny TG3 test stops at 5 %
+    assert section.count("(first seed, eps_s = 5 %)") == 2
+    assert "nan" not in text

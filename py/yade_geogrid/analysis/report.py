@@ -14,7 +14,7 @@ import sys
 
 import numpy as np
 
-from . import plots, records
+from . import findings, plots, records
 
 
 def case_figures(path):
@@ -53,6 +53,13 @@ def micromechanics_table(runs):
             row[col] = (float(np.mean(vals)), float(np.std(vals, ddof=1)) if len(vals) > 1 else float("nan")) if vals else None
         out[group] = row
     return out
+
+
+def pm(mean, sd, fmt, sd_fmt=None):
+    """'mean +- sd' in the given formats; the mean alone when sd is nan (one seed)."""
+    if np.isnan(sd):
+        return format(mean, fmt)
+    return f"{format(mean, fmt)} +- {format(sd, sd_fmt or fmt)}"
 
 
 def report(out_dir, md_name="REPORT.md"):
@@ -128,16 +135,22 @@ def report(out_dir, md_name="REPORT.md"):
     micro = micromechanics_table(runs)
     lines = [f"# Direct shear campaign: {out_dir}", "",
              "Figures from the runs' CSVs (`scripts/geogrid report DIR`); mean +- sample standard deviation over the "
-             "seeds. eps_n is compression positive; when a run stopped before eps_s = 10 % its last value is used "
+             "seeds (the value alone for one seed). eps_n is compression positive; when a run stopped before eps_s = 10 % its last value is used "
              "(column 'to 10 %').", "",
              "| case | seeds | peak tau/sigma_n | eps_s at peak [%] | mean tau/sigma_n, eps_s 2-10 % | eps_n at 10 % [%] | to 10 % |",
              "|---|---|---|---|---|---|---|"]
     for g, r in table.items():
-        lines.append(f"| {g} | {len(r['seeds'])} | {r['peak_stress_ratio']:.3f} +- {r['peak_stress_ratio_sd']:.3f} | "
-                     f"{100 * r['shear_strain_at_peak']:.2f} +- {100 * r['shear_strain_at_peak_sd']:.2f} | "
-                     f"{r['mean_stress_ratio_2_10']:.3f} +- {r['mean_stress_ratio_2_10_sd']:.3f} | "
-                     f"{100 * r['normal_strain_at_10pct']:.2f} +- {100 * r['normal_strain_at_10pct_sd']:.2f} | "
+        lines.append(f"| {g} | {len(r['seeds'])} | {pm(r['peak_stress_ratio'], r['peak_stress_ratio_sd'], '.3f')} | "
+                     f"{pm(100 * r['shear_strain_at_peak'], 100 * r['shear_strain_at_peak_sd'], '.2f')} | "
+                     f"{pm(r['mean_stress_ratio_2_10'], r['mean_stress_ratio_2_10_sd'], '.3f')} | "
+                     f"{pm(100 * r['normal_strain_at_10pct'], 100 * r['normal_strain_at_10pct_sd'], '.2f')} | "
                      f"{'yes' if r['all_reached_10pct'] else 'no'} |")
+    found = findings.findings(table, [(g, p) for p, g in prof])
+    if found:
+        lines += ["", "## What the figures show", "",
+                  "Made from the numbers above alone (`yade_geogrid.analysis.findings`): two cases are told apart when "
+                  "their means differ by more than twice the standard error of the difference; with one seed the spread "
+                  "is not known.", ""] + found
     if micro:
         cols = list(next(iter(micro.values())))
         lines += ["", "## Micromechanics", "",
@@ -147,7 +160,7 @@ def report(out_dir, md_name="REPORT.md"):
                   "at eps_s = 0, 5, 10 %.", "",
                   "| case | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]
         for g, row in micro.items():
-            lines.append(f"| {g} | " + " | ".join("-" if v is None else f"{v[0]:.3g} +- {v[1]:.2g}" for v in row.values()) + " |")
+            lines.append(f"| {g} | " + " | ".join("-" if v is None else pm(v[0], v[1], '.3g', '.2g') for v in row.values()) + " |")
         for g, row in micro.items():
             table[g]["micromechanics"] = row
     lines += ["", "## Figures", ""] + [f"![{os.path.basename(f)}]({os.path.basename(f)})" for f in figures]
