@@ -8,9 +8,9 @@ stride settings, benchmarks/throughput_case.replace_collider), at 1 and 2 thread
   (median of the rounds' ratios);
 - whether the results are the same: both run the same steps at 1 thread from the same start,
   and their final states are compared (the set of real interactions; positions relative to
-  the smallest radius; contact forces relative to the largest). The collider reorders its
-  interaction container (VerletInsertionSortCollider.sortInteractions), so a body's forces are
-  summed in another order: the runs agree to round-off, which the granular dynamics then
+  the smallest radius; contact forces relative to the largest). The collider holds pairs back,
+  so its container holds other interactions in another order, and a body's forces are summed
+  in another order: the runs agree to round-off, which the granular dynamics then
   amplify step by step; the comparison is therefore made after a few steps and after many.
 
 Run:  scripts/yade -n -x benchmarks/collider_examples.py [--rounds R] [--blocks B] [--threads 1,2]

@@ -107,33 +107,39 @@ void VerletInsertionSortCollider::action()
 	nPromoted += (long)vr::sweepDeferred(deferred, overlap, touch, promote);
 
 	// 2. potential interactions of sphere pairs out of reach leave the container (new ones
-	//    from this run's sort, and older ones whose spheres have moved apart)
-	for (size_t linPos = 0; linPos < ic->size();) {
-		const shared_ptr<Interaction>& I = (*ic)[linPos];
-		if (!I->isReal()) {
-			const Body::id_t id1 = I->getId1(), id2 = I->getId2();
-			if (id1 < nb && id2 < nb && !mayTouch(id1, id2)) {
-				deferred.emplace_back(std::min(id1, id2), std::max(id1, id2));
-				ic->erase(id1, id2, (int)linPos); // the last interaction moves to linPos
-				++nHeldBack;
-				continue;
-			}
-		}
-		++linPos;
+	//    from this run's sort, and older ones whose spheres have moved apart); the others keep
+	//    their order (the container's erase moves its last interaction into the hole, so the
+	//    order is put back afterwards): the order in which they were made, which is that of
+	//    their memory, so that the interaction loop walks memory in order
+	std::vector<shared_ptr<Interaction>> kept;
+	kept.reserve(ic->size());
+	std::vector<shared_ptr<Interaction>> out;
+	for (size_t linPos = 0; linPos < ic->size(); ++linPos) {
+		const shared_ptr<Interaction>& I   = (*ic)[linPos];
+		const Body::id_t               id1 = I->getId1(), id2 = I->getId2();
+		if (!I->isReal() && id1 < nb && id2 < nb && !mayTouch(id1, id2)) out.push_back(I);
+		else
+			kept.push_back(I);
 	}
+	for (const auto& I : out) {
+		const Body::id_t id1 = I->getId1(), id2 = I->getId2();
+		deferred.emplace_back(std::min(id1, id2), std::max(id1, id2));
+		ic->erase(id1, id2, I->linIx);
+	}
+	assert(ic->size() == kept.size());
+	nHeldBack += (long)out.size();
 	nDeferred = (long)deferred.size();
 
-	// 3. the container in the order of the bodies' ids: the interaction loop then walks the
-	//    bodies (allocated in id order) in memory order, rather than in the order the
-	//    interactions were made; the loop's result does not depend on the order
-	if (sortInteractions) {
-		const auto first = ic->begin(), last = ic->begin() + ic->size();
-		std::sort(first, last, [](const shared_ptr<Interaction>& a, const shared_ptr<Interaction>& b) {
+	// 3. the container's order: as made (above), or by the bodies' ids
+	if (sortInteractions)
+		std::sort(kept.begin(), kept.end(), [](const shared_ptr<Interaction>& a, const shared_ptr<Interaction>& b) {
 			return a->getId1() < b->getId1() || (a->getId1() == b->getId1() && a->getId2() < b->getId2());
 		});
-		for (size_t k = 0; k < ic->size(); ++k)
+	if (!out.empty() || sortInteractions)
+		for (size_t k = 0; k < kept.size(); ++k) {
+			(*ic)[k]         = kept[k];
 			(*ic)[k]->linIx = (int)k;
-	}
+		}
 }
 
 } // namespace yade

@@ -49,7 +49,7 @@ public:
 		"collider finds them again when the boxes overlap anew). The real interactions, and hence every force, are those of "
 		":yref:`InsertionSortCollider`. Pairs involving other shapes (boxes, facets, walls) are kept as YADE keeps them. "
 		"Periodic cells are not supported (an error is raised at the first run).",
-		((bool, sortInteractions, true, Attr::noSave, "Reorder the interaction container by the bodies' ids at every run, so that the interaction loop visits bodies (allocated in id order) in memory order: fewer cache misses than in the order interactions were made. The forces do not depend on it, but their sums on a body are taken in another order (a round-off difference). Default True."))
+		((bool, sortInteractions, false, Attr::noSave, "Reorder the interaction container by the bodies' ids at every run. Default False: the container keeps the order in which its interactions were made, the held-back pairs taken out without moving the others, which is also the order of the interactions in memory, so that the interaction loop walks them in memory order (on a dense packing of 14,500 spheres, sorting by ids made the step 1.3-1.6 times slower; see benchmarks/LOG.md). The forces do not depend on the order, but their sums on a body are taken in another order (a round-off difference)."))
 		((long, nDeferred, 0, Attr::readonly, "Sphere pairs held back at the last run (boxes overlap, spheres out of reach) [-]."))
 		((long, nPromoted, 0, Attr::readonly, "Held-back pairs put back into the interaction container since this collider was created [-]."))
 		((long, nHeldBack, 0, Attr::readonly, "Potential interactions taken out of the container since this collider was created [-]."))
