@@ -177,7 +177,7 @@ def write_report(results, scaling, a, path):
     per = lambda case, stack, t: [r["seconds_per_step"] for r in results
                                   if r["case"] == case and r["args"].get("stack") == stack and r["threads"] == t]
     out += ["", "## Package stack (b) against YADE's (a) on the same sample", "",
-            "| threads | (a) s/step, rounds | (b) s/step, rounds | (b)/(a) per round | median (target <= 1.1) |",
+            "| threads | (a) s/step, rounds | (b) s/step, rounds | (b)/(a) per round | median (target <= 0.6) |",
             "|---|---|---|---|---|"]
     for t in threads:
         ya, pk = per("shear-quick", "yade", t), per("shear-quick", "package", t)
