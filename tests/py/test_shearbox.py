@@ -11,6 +11,7 @@ import math
 import os
 import subprocess
 
+import numpy as np
 import pytest
 from yade import O
 from yade.wrapper import NormalStressServo
@@ -67,12 +68,16 @@ def test_plate_is_stable_from_first_contact(consolidated):
     of the surface may be touched and pushed aside first; that is not the plate bouncing.)
     The approach speed matters: at first contact one step adds v dt k / A to the stress per
     closing contact; at 5 mm/s (here 9e-8 m per step) the plate lands without rebound, at
-    20 mm/s it was seen to lose contact for some 25 steps after landing."""
+    20 mm/s it was seen to lose contact for some 25 steps after landing. The stress held is
+    the mean over the last 5,000 of the 40,000 steps: step by step it fluctuates with a
+    standard deviation of about 1.6 % of the target (the grains under the plate rearrange),
+    so that one step's value falls outside 2 % about one time in five, and which step does
+    depends on round-off (the order in which contact forces are summed)."""
     box, servo = load(consolidated[0])
     p = O.bodies[box.plate].state
     p.pos = p.pos + (0, 0, 1e-3)
     sb.servo_for_packed_sample(servo, max_velocity_m_s=0.005)
-    watch = dict(loaded=False, lost=0, peak=0.0)
+    watch = dict(loaded=False, lost=0, peak=0.0, last=[])
 
     def monitor():
         watch["peak"] = max(watch["peak"], servo.measuredStress)
@@ -80,15 +85,20 @@ def test_plate_is_stable_from_first_contact(consolidated):
             watch["loaded"] = True
         if watch["loaded"] and not servo.touching:
             watch["lost"] += 1
+        if O.iter >= start + 35000:
+            watch["last"].append(servo.measuredStress)
 
+    start = O.iter
     bonds.insert_before_integrator(bonds.pyrunner(monitor, 1))
     O.run(40000, True)
+    held = np.mean(watch["last"])
     print(f"re-approach: peak {watch['peak'] / TARGET:.3f} x target, steps without contact once loaded: "
-          f"{watch['lost']}, final {servo.measuredStress / TARGET:.3f} x target")
+          f"{watch['lost']}, final {servo.measuredStress / TARGET:.3f} x target, mean of the last 5,000 steps "
+          f"{held / TARGET:.4f} (sd {np.std(watch['last']) / TARGET:.4f}) x target")
     assert watch["loaded"]
     assert watch["lost"] == 0
     assert watch["peak"] <= 1.10 * TARGET
-    assert servo.measuredStress == pytest.approx(TARGET, rel=0.02)
+    assert held == pytest.approx(TARGET, rel=0.02)
 
 
 def test_servo_reaches_target_and_measures_the_plate_force(consolidated):
