@@ -66,12 +66,9 @@ def one(variant, scene, quick_scene):
 
 
 def yade_examples():
-    env = {}
-    with open(os.path.join(root, "build", "yade.env")) as fh:
-        for line in fh:
-            k, _, v = line.strip().partition("=")
-            env[k] = v
-    return os.path.join(env["YADE_SOURCE_DIR"], "examples")
+    sys.path.insert(0, here)
+    from throughput import yade_env
+    return os.path.join(yade_env()["YADE_SOURCE_DIR"], "examples")
 
 
 def main(quick_scene, rounds):
