@@ -47,9 +47,9 @@ def one(variant, scene, quick_scene):
     elif scene == "hexa":
         tc.hexa_scene(0.0055)
     else:
+        src = yade_examples()   # before the chdir: the scripts' paths are relative to the checkout
         os.chdir(tempfile.mkdtemp(prefix="interaction_order_drum_"))
         tc.drum_inputs(os.getcwd())
-        src = yade_examples()
         tc.run_yade_example(os.path.join(src, "DEM2020Benchmark", "Case2_rotating_drum_openmp.py"),
                             stop_before="O.resetTime()", argv=["0.001"])
     tc.replace_collider("InsertionSortCollider" if variant == "yade" else "VerletInsertionSortCollider")
