@@ -3,6 +3,7 @@ three unreinforced quick tests and the suite's tiny TG3 test), run as a user wou
 Python: no YADE on the path."""
 import csv
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -91,3 +92,19 @@ def test_the_report_states_what_the_figures_show(built):
     assert "a run stopped before 10 %" in section        # the tiny TG3 test stops at 5 %
     assert section.count("(first seed, eps_s = 5 %)") == 2
     assert "nan" not in text
+
+
+def test_principal_directions_are_averaged_as_axes(tmp_path):
+    # two seeds whose contact forces point 1 and 179 degrees from x: the same axis, so the mean
+    # is 0 degrees (not 90) and the spread that of -1 and 1
+    import yade_geogrid.analysis.report as r
+    runs = []
+    for seed, theta in ((1, 1.0), (2, 179.0)):
+        d = tmp_path / f"BG1_6.7kPa_s{seed}"
+        d.mkdir()
+        (d / "summary.json").write_text(json.dumps({"force_principal_direction_deg": {"0": theta, "5": 45.0, "10": 50.0}}))
+        runs.append((seed, str(d)))
+    m = r.micromechanics_table({"BG1_6.7kPa": runs})["BG1_6.7kPa"]
+    assert m["theta_r 0 %"] == pytest.approx((0.0, math.sqrt(2.0)), abs=1e-12)
+    assert m["theta_r 5 %"] == pytest.approx((45.0, 0.0), abs=1e-12)
+    assert r.fold_axis_deg(90.0) == -90.0 and r.fold_axis_deg(-91.0) == 89.0

@@ -23,11 +23,17 @@ def case_figures(path):
     return records.shear_figures(records.read_csv(path))
 
 
+def fold_axis_deg(theta):
+    """An axis's angle [deg] folded into [-90, 90) (an angle already there is returned as it is)."""
+    return theta if -90.0 <= theta < 90.0 else (theta + 90.0) % 180.0 - 90.0
+
+
 def micromechanics_table(runs):
     """Per group, the micromechanics of its runs' summary.json (records.micromechanics_figures) as
     {column: (mean, sample standard deviation; nan for one run) or None}: theta_r at eps_s =
-    0, 5, 10 %, the layers' mean contact forces at 5 %, a grid's strains at 5 and 10 %. Groups
-    without a finished run are left out."""
+    0, 5, 10 % (folded into [-90, 90) degrees, fold_axis_deg), the layers' mean contact
+    forces at 5 %, a grid's strains at 5 and 10 %. Groups without a finished run are left
+    out."""
     keys = [(f"theta_r {p} %", "force_principal_direction_deg", (str(p),)) for p in (0, 5, 10)]
     keys += [(f"F {layer} 5 %", "layer_mean_contact_force_N", ("5", layer)) for layer in ("shear_plane", "top", "bottom")]
     keys += [(f"grid {k} {p} %", "grid_strain_pct", (str(p), k)) for p in (5, 10) for k in ("max", "mean")]
@@ -49,7 +55,9 @@ def micromechanics_table(runs):
                 for k in sub:
                     v = v.get(k) if isinstance(v, dict) else None
                 if v is not None:
-                    vals.append(float(v))
+                    # a principal direction is an axis (theta and theta + 180 are one):
+                    # folded into [-90, 90) so that 1 and 179 degrees average to 0, not 90
+                    vals.append(fold_axis_deg(float(v)) if key == "force_principal_direction_deg" else float(v))
             row[col] = (float(np.mean(vals)), float(np.std(vals, ddof=1)) if len(vals) > 1 else float("nan")) if vals else None
         out[group] = row
     return out
