@@ -23,14 +23,11 @@ here = os.path.dirname(os.path.abspath(sys.argv[0]))   # under `yade -x`, __file
 sys.path.insert(0, here)
 import throughput_case as tc  # noqa: E402
 from yade_geogrid.procedures import shearbox as sb, shearing, subballast  # noqa: E402
+from yade_geogrid.runs.estimate import rss_bytes  # noqa: E402
 
 
 def rss_mb():
-    with open("/proc/self/status") as fh:
-        for line in fh:
-            if line.startswith("VmRSS:"):
-                return int(line.split()[1]) / 1024.0
-    return float("nan")
+    return rss_bytes() / 2 ** 20
 
 
 def main(scene, warmup, steps):

@@ -42,8 +42,13 @@ def compare(a, b, key):
     return Comparison(d, 2.0 * math.sqrt(a[key + "_sd"] ** 2 / na + b[key + "_sd"] ** 2 / nb))
 
 
+def scale_unit(key):
+    """How a figure is shown: strains in per cent, ratios as they are."""
+    return (100.0, " %") if key in PERCENT else (1.0, "")
+
+
 def value_text(row, key):
-    scale, unit = (100.0, " %") if key in PERCENT else (1.0, "")
+    scale, unit = scale_unit(key)
     n = len(row["seeds"])
     short = "" if key != "normal_strain_at_10pct" or row.get("all_reached_10pct", True) else ", a run stopped before 10 %"
     if n < 2:
@@ -52,7 +57,7 @@ def value_text(row, key):
 
 
 def comparison_text(c: Comparison, key):
-    scale, unit = (100.0, " %") if key in PERCENT else (1.0, "")
+    scale, unit = scale_unit(key)
     if c.told_apart is None:
         return f"they differ by {scale * c.difference:+.3g}{unit}; with one seed the spread is not known, so they cannot be told apart yet"
     verdict = "told apart" if c.told_apart else "cannot be told apart at this spread"
