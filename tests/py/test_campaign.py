@@ -67,7 +67,7 @@ def test_summary_keys_ranges_and_files(tiny_run):
     # upper layer as a drum left the base with the lower layer's weight alone, 2 % of it)
     assert SMALL_BOX.wall_friction == 0
     assert s["relaxed_base_stress_kPa"] >= s["relaxed_plate_stress_kPa"]
-    for f in ("results.csv", "fabric.csv", "polar.csv", "force_profile_0.csv", "grid_strain_0.csv", "summary.json",
+    for f in ("results.csv", "fabric.csv", "polar.csv", "force_profile_0.csv", "grid_strain_0.csv.gz", "summary.json",
               "shear.png", "fabric.png", "prepared.yade.gz", "checkpoint.yade.gz"):
         assert os.path.getsize(os.path.join(out, f)) > 0, f
     assert rows[0]["normal_stress_kPa"] == pytest.approx(6.7, rel=0.02)    # consolidated before shearing
@@ -107,7 +107,7 @@ def test_summary_micromechanics_at_the_snapshots(tiny_run):
         assert f and layers["5"][name] == pytest.approx(sum(f) / len(f), rel=1e-9), name
     strains = summary["grid_strain_pct"]
     assert sorted(strains) == ["5"]
-    b = records.BondStrains.read_csv(os.path.join(out, "grid_strain_5.csv"))
+    b = records.BondStrains.read_csv(os.path.join(out, "grid_strain_5.csv.gz"))
     assert strains["5"]["max"] == pytest.approx(100 * b.strain.max()) and strains["5"]["max"] >= strains["5"]["mean"]
 
 
@@ -119,7 +119,7 @@ def test_paraview_files_of_the_first_snapshot(tiny_run):
     assert len(grains["POINTS"]) == summary["n_spheres"] - summary["n_grid_spheres"]
     grid = vtk_legacy.read(os.path.join(out, "paraview_0_grid.vtk"))
     assert len(grid["POINTS"]) == summary["n_grid_spheres"]
-    strains = records.BondStrains.read_csv(os.path.join(out, "grid_strain_0.csv"))
+    strains = records.BondStrains.read_csv(os.path.join(out, "grid_strain_0.csv.gz"))
     assert len(grid["LINES"]) == len(strains.strain) > 0
     assert np.allclose(grid["cell"]["axial_strain"], strains.strain, rtol=1e-6, atol=1e-12)
     walls = vtk_legacy.read(os.path.join(out, "paraview_0_walls.vtk"))

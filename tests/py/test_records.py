@@ -86,3 +86,30 @@ def test_tensile_figures_leave_out_the_rows_after_the_peak():
     assert f["tension_at_2pct_kN_per_m"] == pytest.approx(4.0)
     assert f["tension_at_5pct_kN_per_m"] == pytest.approx(10.0)
     assert records.tension_at([0.01, 0.02], [1.0, 2.0], 0.05) is None
+
+
+def test_bond_strains_round_trip_through_their_compressed_file(tmp_path):
+    # bonds of a 0.3 m sheet: positions to 1e-7 relative, directions to 1e-5, strains to 7
+    # significant digits, ids exact; the file is gzip (its first two bytes 1f 8b)
+    import gzip
+    import numpy as np
+    rng = np.random.default_rng(3)
+    n = 500
+    d = rng.normal(size=(n, 3))
+    d[:, 2] = 0
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    b = records.BondStrains(id1=np.arange(n) + 7, id2=np.arange(n) + 100_000, midpoint_m=rng.uniform(0, 0.3, (n, 3)),
+                            direction=d, length_m=rng.uniform(5e-4, 2e-3, n), strain=rng.normal(0, 1e-3, n))
+    path = str(tmp_path / "grid_strain_5.csv.gz")
+    b.to_csv(path)
+    with open(path, "rb") as fh:
+        assert fh.read(2) == b"\x1f\x8b"
+    with gzip.open(path, "rt") as fh:
+        assert fh.readline().strip() == "id1,id2,x_m,y_m,z_m,dir_x,dir_y,dir_z,length_m,axial_strain"
+    c = records.BondStrains.read_csv(path)
+    assert (c.id1 == b.id1).all() and (c.id2 == b.id2).all()
+    assert np.allclose(c.midpoint_m, b.midpoint_m, rtol=1e-6, atol=0)
+    assert np.allclose(c.length_m, b.length_m, rtol=1e-6, atol=0)
+    assert np.max(np.abs(c.direction - b.direction)) <= 5e-6
+    assert np.allclose(c.strain, b.strain, rtol=1e-6, atol=0)
+    assert c.maximum == pytest.approx(b.maximum, rel=1e-6) and c.average == pytest.approx(b.average, rel=1e-6)

@@ -66,14 +66,14 @@ def test_a_stored_sample_goes_into_another_run(tmp_path):
 def test_the_small_files_of_a_run_are_copied_without_scenes_or_id_lists(tmp_path):
     run = RunFolder(str(tmp_path / "run"))
     os.makedirs(run.path)
-    for f in ("results.csv", "fabric.csv", "force_profile_5.csv", "summary.json", "checkpoint.yade.gz",
+    for f in ("results.csv", "fabric.csv", "force_profile_5.csv", "grid_strain_5.csv.gz", "summary.json", "checkpoint.yade.gz",
               "checkpoint.yade.gz.json", "paraview_5_grains.vtk", "grid_reference.npz"):
         with open(run.file(f), "w") as fh:
             fh.write(f)
     run.save_state(RunState(case={"seed": 3}, prepared=True, clump_ids=[1, 8], grid_ids=[20, 21], sizes_m=[0.01, 0.02],
                             n_clumps=2))
     names = run.copy_small_files(str(tmp_path / "copy"))
-    assert names == ["fabric.csv", "force_profile_5.csv", "results.csv", "summary.json", "state.json"]
+    assert names == ["fabric.csv", "force_profile_5.csv", "grid_strain_5.csv.gz", "results.csv", "summary.json", "state.json"]
     assert sorted(os.listdir(tmp_path / "copy")) == sorted(names)
     assert open(tmp_path / "copy" / "results.csv").read() == "results.csv"
     copy = RunFolder(str(tmp_path / "copy")).read_state()

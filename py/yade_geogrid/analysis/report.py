@@ -5,7 +5,7 @@
 
 RUNS_DIR holds one folder per run, <group>_s<seed> (the campaign's names), each with the
 small files a shear test writes (results.csv, fabric.csv, polar.csv, force_profile_<pct>.csv,
-grid_strain_<pct>.csv, summary.json); RUNS_DIR/REPORT.md, report.json and the figures are
+grid_strain_<pct>.csv.gz, summary.json); RUNS_DIR/REPORT.md, report.json and the figures are
 written there.
 """
 import json
@@ -15,6 +15,7 @@ import sys
 import numpy as np
 
 from . import findings, plots, records
+from .run_folder import RunFolder
 
 
 def case_figures(path):
@@ -135,7 +136,7 @@ def report(out_dir, md_name="REPORT.md"):
         figures.append(png)
     for g, d in first.items():
         for pct in (5, 10):
-            path = os.path.join(d, f"grid_strain_{pct}.csv")
+            path = RunFolder(d).grid_strain_csv(pct)
             if os.path.exists(path):
                 png = os.path.join(out_dir, f"grid_strain_{g}_{pct}pct.png")
                 plots.grid_strain_map(records.BondStrains.read_csv(path), png, title=f"{g}: grid strain, eps_s = {pct} % (first seed)")

@@ -116,7 +116,7 @@ class RunFolder:
         return self.file(f"force_profile_{pct}.csv")
 
     def grid_strain_csv(self, pct):
-        return self.file(f"grid_strain_{pct}.csv")
+        return self.file(f"grid_strain_{pct}.csv.gz")
 
     def paraview_prefix(self, pct):
         return self.file(f"paraview_{pct}")
@@ -144,7 +144,7 @@ class RunFolder:
         checkpoint or snapshot, which are never committed. Returns the names copied."""
         os.makedirs(dest, exist_ok=True)
         names = sorted(f for f in os.listdir(self.path)
-                       if (f.endswith(".csv") or f == "summary.json") and os.path.isfile(self.file(f)))
+                       if (f.endswith((".csv", ".csv.gz")) or f == "summary.json") and os.path.isfile(self.file(f)))
         for f in names:
             copy_file(self.file(f), os.path.join(dest, f))
         if self.has_state():

@@ -12,7 +12,7 @@ the run got, so that the same call resumes an interrupted run instead of startin
    (shearing.ShearRecorder, appended and flushed row by row), the fabric tensor every row
    (DIR/fabric.csv), and at eps_s = 0, 5 and 10 % a polar histogram (DIR/polar.csv), the
    contact-force profile (DIR/force_profile_<pct>.csv) and, with a grid, its bond strains
-   (DIR/grid_strain_<pct>.csv), and 3D files for ParaView of grains, grid (bonds coloured
+   (DIR/grid_strain_<pct>.csv.gz), and 3D files for ParaView of grains, grid (bonds coloured
    by axial strain) and walls (DIR/paraview_<pct>_{grains,grid,walls}.vtk, see
    paraview.py). After each segment the scene is saved to DIR/checkpoint.yade.gz with the
    recorder's state in DIR/state.json.
