@@ -1,5 +1,5 @@
 """The report's sentences from the numbers: the rule that tells two cases apart, the rankings,
-the trend with the normal stress, and the high-force zone of a profile (plain Python)."""
+the trends with the normal stress and the friction coefficient, and the high-force zone of a profile (plain Python)."""
 import math
 
 import numpy as np
@@ -63,6 +63,20 @@ def test_the_unreinforced_trend_with_the_normal_stress():
     assert "mu0.5" not in " ".join(text)
     table["none_20.5kPa"]["mean_stress_ratio_2_10"] = 0.99
     assert "does not change monotonically" in findings.stress_trend_sentences(table)[0]
+
+
+def test_the_friction_trend_at_35_kPa():
+    # one seed of mu = 0.5 and 1.0, three of 0.7: ordered by mu read from the names (not by
+    # the table's order), the 35 kPa unreinforced stress case left out, no verdict with one seed
+    table = {"none_35kPa_mu1": case(1, (1.1, float("nan"))), "none_35kPa_mu0.5": case(1, (0.6, float("nan"))),
+             "none_35kPa_mu0.7": case(3, (0.8, 0.02)), "none_45kPa": case(3, (0.7, 0.01))}
+    text = findings.friction_trend_sentences(table)
+    assert len(text) == 2
+    assert text[0].startswith("Unreinforced at 35 kPa, mean tau/sigma_n over eps_s = 2-10 % rises as the grains' "
+                              "friction coefficient rises: 0.5 0.6 (1 seed); 0.7 0.8 +- 0.02 (3 seeds); 1 1.1 (1 seed).")
+    assert "1 against 0.5: " in text[0] and "spread is not known" in text[0]
+    assert "45kPa" not in " ".join(text) and len(findings.stress_trend_sentences(table)) == 0
+    assert [t for t in findings.findings(table) if "at 35 kPa" in t] == [f"- {t}" for t in text]
 
 
 def test_the_high_force_zone_is_the_half_maximum_width_around_the_peak():

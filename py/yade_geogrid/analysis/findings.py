@@ -1,6 +1,7 @@
 """What a campaign's figures show, in sentences made from the numbers alone (numpy, no YADE):
 which case ranks first by a figure, whether two cases can be told apart at their replicate
-spread, how the unreinforced figures change with the normal stress, and how thick the zone of
+spread, how the unreinforced figures change with the normal stress and with the friction
+coefficient, and how thick the zone of
 high contact forces at the shear plane is.
 
 Two cases are told apart when their means differ by more than twice the standard error of the
@@ -85,12 +86,14 @@ def ranking_sentences(table, groups, title):
 
 
 UNREINFORCED = re.compile(r"^none_([0-9.]+)kPa$")
+FRICTION = re.compile(r"^none_35kPa_mu([0-9.]+)$")
 
 
-def stress_trend_sentences(table):
-    """How the unreinforced figures change with the normal stress (groups none_<sigma>kPa),
-    with whether the lowest and highest stresses can be told apart."""
-    groups = sorted((float(m.group(1)), g) for g in table for m in [UNREINFORCED.match(g)] if m)
+def trend_sentences(table, pattern, variable, unit):
+    """How the figures change with the variable that `pattern` (a regex whose one group is a
+    number) reads from the group names, with whether its lowest and highest values can be
+    told apart. variable, unit: how the sentence names it ("sigma_n", " kPa")."""
+    groups = sorted((float(m.group(1)), g) for g in table for m in [pattern.match(g)] if m)
     if len(groups) < 2:
         return []
     out = []
@@ -98,11 +101,22 @@ def stress_trend_sentences(table):
         vals = [table[g][key] for _, g in groups]
         steps = np.sign(np.diff(vals))
         trend = ("falls" if (steps < 0).all() else "rises" if (steps > 0).all() else "does not change monotonically")
-        listed = "; ".join(f"{s:g} kPa {value_text(table[g], key)}" for s, g in groups)
+        listed = "; ".join(f"{x:g}{unit} {value_text(table[g], key)}" for x, g in groups)
         c = compare(table[groups[-1][1]], table[groups[0][1]], key)
-        out.append(f"Unreinforced, {words} {trend} as sigma_n rises: {listed}. "
-                   f"{groups[-1][0]:g} against {groups[0][0]:g} kPa: {comparison_text(c, key)}.")
+        out.append(f"{words} {trend} as {variable} rises: {listed}. "
+                   f"{groups[-1][0]:g} against {groups[0][0]:g}{unit}: {comparison_text(c, key)}.")
     return out
+
+
+def stress_trend_sentences(table):
+    """The unreinforced figures against the normal stress (groups none_<sigma>kPa)."""
+    return [f"Unreinforced, {s}" for s in trend_sentences(table, UNREINFORCED, "sigma_n", " kPa")]
+
+
+def friction_trend_sentences(table):
+    """The unreinforced figures at 35 kPa against the grains' friction coefficient (groups
+    none_35kPa_mu<mu>)."""
+    return [f"Unreinforced at 35 kPa, {s}" for s in trend_sentences(table, FRICTION, "the grains' friction coefficient", "")]
 
 
 def high_force_zone(profile):
@@ -144,10 +158,11 @@ def zone_sentences(profiles):
 def findings(table, profiles=()):
     """The report's findings section as Markdown lines: rankings of the reinforcement study at
     6.7 kPa (the groups ending _6.7kPa, the unreinforced one among them), the unreinforced
-    figures against sigma_n, and the high-force zones of `profiles` [(group, ForceProfile)]."""
+    figures against sigma_n and against the friction coefficient, and the high-force zones of `profiles` [(group, ForceProfile)]."""
     lines = []
     study = [g for g in table if g.endswith("_6.7kPa")]
     lines += ranking_sentences(table, study, "At 6.7 kPa")
     lines += stress_trend_sentences(table)
+    lines += friction_trend_sentences(table)
     lines += zone_sentences(profiles)
     return [f"- {s}" for s in lines]
