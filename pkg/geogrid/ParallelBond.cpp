@@ -235,15 +235,19 @@ bool Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(shared_ptr<IGeom>& ig, shar
 		}
 	}
 
-	phys->normalForce     = (linearFn + dashpotFn + phys->pbNormalForce) * n;
-	phys->shearForce      = phys->linearShearForce + dashpotFs + phys->pbShearForce;
+	// (a bond's loads are read only while it holds: they are zero otherwise, and an unbonded
+	// contact then leaves their cache line alone)
+	const bool bonded     = phys->isBonded();
+	phys->normalForce     = (linearFn + dashpotFn + (bonded ? phys->pbNormalForce : Real(0))) * n;
+	phys->shearForce      = phys->linearShearForce + dashpotFs;
+	if (bonded) phys->shearForce += phys->pbShearForce;
 	const Vector3r force2 = phys->normalForce + phys->shearForce; // on body 2
 	// Torques: the force acts at the contact point; the bond moment acts on body 2 and its
 	// opposite on body 1. One addTorque per body.
 	const Vector3r& c       = geom->contactPoint;
 	Vector3r        torque2 = (c - (s2->pos + pos2Shift)).cross(force2);
 	Vector3r        torque1 = (c - s1->pos).cross(-force2);
-	if (phys->isBonded()) {
+	if (bonded) {
 		const Vector3r moment2 = phys->pbTwistMoment * n + phys->pbBendingMoment;
 		torque2 += moment2;
 		torque1 -= moment2;
