@@ -268,13 +268,15 @@ def test_load_scene_names_a_missing_file(tmp_path):
 
 def test_load_scene_explains_a_scene_whose_classes_changed(tmp_path):
     # A scene saved while a class had other attributes (here: one renamed in the archive,
-    # which XML makes editable) cannot be read; the message says why and what to do.
+    # which XML makes editable) cannot be read; the message says why and what to do. (Its
+    # sidecar names the present class layout, so that O.load itself meets the change.)
+    import json
     O.reset()
     O.materials.append(materials.make_material(materials.GEOGRID))
     path = str(tmp_path / "old.yade.xml")
     O.save(path)
     with open(path + ".json", "w") as fh:
-        fh.write("{}")
+        json.dump({"class_layout": sb.class_layout()}, fh)
     with open(path) as fh:
         text = fh.read()
     assert "<pbKn>" in text
@@ -395,3 +397,33 @@ def test_shear_engines_set_servo_and_damping_and_refuse_bad_values(consolidated)
     # the plate free to rise up to the shear velocity, and the damping asked for
     shearing.shear_engines(servo, 2.0, damping=0.0)
     assert (servo.maxVelocity, newton.damping) == (2.0, 0.0)
+
+
+def test_the_plugin_classes_listed_are_those_it_registers():
+    # the layout digest covers every class of the plugin: the YADE_PLUGIN lists of its sources
+    import glob
+    import re
+    src = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "pkg", "geogrid")
+    registered = set()
+    for f in glob.glob(os.path.join(src, "*.cpp")):
+        for m in re.finditer(r"YADE_PLUGIN\(\((.*?)\)\);", open(f).read()):
+            registered |= set(m.group(1).split(")("))
+    assert registered and registered == set(sb.PLUGIN_CLASSES)
+
+
+def test_a_scene_of_another_class_layout_is_refused_before_it_is_read(consolidated, tmp_path):
+    import json
+    import shutil
+    path, _ = consolidated
+    with open(path + ".json") as fh:
+        d = json.load(fh)
+    assert d["class_layout"] == sb.class_layout() and len(d["class_layout"]) == 16
+    for saved in ("0123456789abcdef", None):   # another build's, and a scene from before the digest
+        other = str(tmp_path / f"other_{saved}.yade.gz")
+        shutil.copy(path, other)
+        with open(other + ".json", "w") as fh:
+            json.dump({**d, "class_layout": saved} if saved else {k: v for k, v in d.items() if k != "class_layout"}, fh)
+        O.reset()
+        with pytest.raises(RuntimeError, match=f"class layout {saved or 'not recorded'}, expected {d['class_layout']}"):
+            sb.load_scene(other)
+        assert len(O.bodies) == 0   # refused before O.load

@@ -197,21 +197,50 @@ def boundary_stresses(box: ShearBox):
     return dict(base=base, plate=plate, x=sx, y=sy, mean=(sx + sy + (base + plate) / 2) / 3)
 
 
+# every class the plugin registers (its YADE_PLUGIN lists in pkg/geogrid/*.cpp)
+PLUGIN_CLASSES = ("ClumpInertia", "ContactRecorder", "FabricTensorRecorder", "PolarHistogramRecorder",
+                  "Ig2_Sphere_Sphere_ScGeomNoIncrement", "NormalStressServo", "ParallelBondMat", "ParallelBondPhys",
+                  "Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys", "Law2_ScGeom6D_ParallelBondPhys_ParallelBond",
+                  "TrueWeight", "VerletInsertionSortCollider")
+
+
+def class_layout():
+    """A short digest of the plugin's classes as a saved scene holds them: each class's
+    attributes, in their order, with their types. YADE's binary archives (.yade, .yade.gz)
+    hold the values in that order and not by name, so a scene saved under another layout
+    would be read with its values in the wrong members, without an error."""
+    import hashlib
+    import json
+    import yade.wrapper
+    layout = {c: [f"{k}:{type(v).__name__}" for k, v in getattr(yade.wrapper, c)().dict().items()] for c in PLUGIN_CLASSES}
+    return hashlib.sha256(json.dumps(layout, sort_keys=True).encode()).hexdigest()[:16]
+
+
 def save_scene(box: ShearBox, path):
-    """Save the scene (O.save, YADE's own format) and the box's ids beside it (path + '.json')."""
+    """Save the scene (O.save, YADE's own format) and, beside it (path + '.json'), the box's
+    ids and the plugin's class_layout()."""
     import json
     O.save(path)
     with open(path + ".json", "w") as fh:
         json.dump(dict(geometry=asdict(box.geometry), lower=box.lower, upper=box.upper, plate=box.plate,
-                       moving_half=box.moving_half), fh, indent=1)
+                       moving_half=box.moving_half, class_layout=class_layout()), fh, indent=1)
 
 
 def load_scene(path):
-    """Load a scene saved by save_scene; returns its ShearBox."""
+    """Load a scene saved by save_scene; returns its ShearBox. A scene saved by a build of the
+    plugin whose classes were laid out otherwise (another class_layout(), or none recorded) is
+    refused before it is read."""
     import json
     for p in (path, path + ".json"):
         if not os.path.exists(p):
             raise FileNotFoundError(f"{p} not found: expected a scene written by shearbox.save_scene")
+    with open(path + ".json") as fh:
+        d = json.load(fh)
+    saved, now = d.pop("class_layout", None), class_layout()
+    if saved != now:
+        raise RuntimeError(f"{path} was saved by a build of yade-geogrid whose classes are laid out otherwise (class layout "
+                           f"{saved or 'not recorded'}, expected {now}): its values would be read into the wrong members. "
+                           "Load it with the build that saved it, or run that step again (e.g. in a new output directory)")
     try:
         O.load(path)
     except RuntimeError as e:
@@ -220,8 +249,6 @@ def load_scene(path):
         raise RuntimeError(f"{path} could not be loaded ({e}): expected a scene saved by this build of YADE and "
                            "yade-geogrid (a scene saved by another build whose classes differ cannot be read; "
                            "run that step again, e.g. in a new output directory)") from e
-    with open(path + ".json") as fh:
-        d = json.load(fh)
     d["geometry"] = BoxGeometry(**d["geometry"])
     return ShearBox(**d)
 
