@@ -178,8 +178,9 @@ def yade_stack():
     two bodies' kn (ks) in series, given for every pair of materials through Ip2's kn and ks
     MatchMakers (Ip2's own rule, 2 E1 R1 E2 R2 / (E1 R1 + E2 R2), grows with the radii, which
     would give the polydisperse sample another time step and other contacts). Young's
-    modulus E = kn / (2 r_mean) and poisson = ks / kn are set for completeness only. Every
-    other engine is kept. Interactions are rebuilt from the positions."""
+    modulus E = kn / (2 r_mean) and poisson = ks / kn are set for completeness only. The
+    collider is YADE's, at YADE's default verletDist, with the scene's other stride settings.
+    Every other engine is kept. Interactions are rebuilt from the positions."""
     from yade.wrapper import (FrictMat, Ig2_Box_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, InteractionLoop,
                               Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack, MatchMaker)
     radii = [b.shape.radius for b in O.bodies if b.shape.__class__.__name__ == "Sphere"]
@@ -211,6 +212,11 @@ def yade_stack():
                              [Law2_ScGeom_FrictPhys_CundallStrack()])
     O.engines = eng
     replace_collider("InsertionSortCollider")
+    # YADE's stack as YADE ships it: its collider at its own default verletDist (the package's
+    # shear stage sets a smaller one for its own collider, which with YADE's collider would only
+    # make it run more often: its box-overlapping pairs stay)
+    from yade.wrapper import InsertionSortCollider
+    [e for e in O.engines if isinstance(e, InsertionSortCollider)][0].verletDist = InsertionSortCollider().verletDist
 
 
 def hexa_scene(radius_m):

@@ -56,7 +56,10 @@ def test_yade_stack_gives_every_contact_the_linear_models_stiffness_whatever_the
     assert found == {("grains", "grains"): 2, ("grains", "walls"): 1}
 
 
-def test_yade_stack_uses_yades_own_collider_with_the_same_settings():
+def test_yade_stack_uses_yades_own_collider_at_its_default_verlet_distance():
+    # the other stride settings are carried over; verletDist is YADE's default, whatever the
+    # package's shear stage set for its own collider
+    from yade.wrapper import InsertionSortCollider
     mat = O.materials.append(materials.make_material(materials.SUBBALLAST))
     O.bodies.append(utils.sphere((0, 0, 0), 1e-3, material=mat))
     O.engines = bonds.engines()
@@ -65,7 +68,7 @@ def test_yade_stack_uses_yades_own_collider_with_the_same_settings():
     _load_script().yade_stack()
     c = bonds.labelled("collider")
     assert type(c).__name__ == "InsertionSortCollider"
-    assert c.verletDist == 2e-4 and c.targetInterv == 37
+    assert c.verletDist == InsertionSortCollider().verletDist == -0.5 and c.targetInterv == 37
     assert [type(f).__name__ for f in c.boundDispatcher.functors] == ["Bo1_Sphere_Aabb", "Bo1_Box_Aabb"]
 
 

@@ -157,6 +157,14 @@ class ShearRecorder:
 #: 10 % never lets the integral part remove.
 SHEAR_INTEGRAL_WINDOW = 10.0
 
+#: the collider's verletDist while shearing (VerletInsertionSortCollider.verletDist; negative:
+#: a fraction of the smallest sphere radius): the package's collider keeps a pair only while
+#: its spheres come within r1 + r2 + 2 verletDist, so a smaller distance keeps fewer pairs for
+#: the interaction loop to visit, for more frequent collider runs. The contacts are the same
+#: at any setting (its stride logic); on the quick sample -0.05 takes about 15 % off a shear
+#: step against YADE's default -0.5 (benchmarks/results/verlet_dist/).
+SHEAR_VERLET_DIST = -0.05
+
 
 @dataclass
 class ShearRun:
@@ -171,8 +179,9 @@ def shear_engines(servo, velocity_m_s: float, integral_steps: float = 400, dampi
     """The engines' settings for shearing at `velocity_m_s` [m/s]: the servo with
     servo_for_packed_sample() settings over `integral_steps` steps, its integral window
     widened to SHEAR_INTEGRAL_WINDOW x the target and its plate free to rise up to the shear
-    velocity; NewtonIntegrator's local damping set to `damping` (None: left as it is).
-    shear() applies them; so does anything that times steps of a shear test (benchmarks)."""
+    velocity; NewtonIntegrator's local damping set to `damping` (None: left as it is); the
+    collider's verletDist SHEAR_VERLET_DIST. shear() applies them; so does anything that
+    times steps of a shear test (benchmarks)."""
     if not velocity_m_s > 0:
         raise ValueError(f"shear velocity = {velocity_m_s} m/s is invalid: expected > 0")
     if damping is not None and not 0 <= damping < 1:
@@ -185,6 +194,7 @@ def shear_engines(servo, velocity_m_s: float, integral_steps: float = 400, dampi
                             integral_window=SHEAR_INTEGRAL_WINDOW)
     if damping is not None:
         bonds.labelled("newton").damping = damping
+    bonds.labelled("collider").verletDist = SHEAR_VERLET_DIST
 
 
 def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path: str, d50_m: float,
