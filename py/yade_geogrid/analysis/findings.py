@@ -1,8 +1,7 @@
 """What a campaign's figures show, in sentences made from the numbers alone (numpy, no YADE):
 which case ranks first by a figure, whether two cases can be told apart at their replicate
 spread, how the unreinforced figures change with the normal stress and with the friction
-coefficient, and how thick the zone of
-high contact forces at the shear plane is.
+coefficient, and how thick the zone of high contact forces at the shear plane is.
 
 Two cases are told apart when their means differ by more than twice the standard error of the
 difference, 2 sqrt(s1^2/n1 + s2^2/n2) (about a 95 % interval for normal spreads): a rule for
@@ -158,7 +157,8 @@ def zone_sentences(profiles):
 def findings(table, profiles=()):
     """The report's findings section as Markdown lines: rankings of the reinforcement study at
     6.7 kPa (the groups ending _6.7kPa, the unreinforced one among them), the unreinforced
-    figures against sigma_n and against the friction coefficient, and the high-force zones of `profiles` [(group, ForceProfile)]."""
+    figures against sigma_n and against the friction coefficient, and the high-force zones of
+    `profiles` [(group, ForceProfile)]."""
     lines = []
     study = [g for g in table if g.endswith("_6.7kPa")]
     lines += ranking_sentences(table, study, "At 6.7 kPa")

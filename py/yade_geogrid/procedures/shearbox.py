@@ -9,6 +9,7 @@ halves; the lower half is moved along +x at constant velocity, the upper half is
 stress by :yref:`NormalStressServo`. All walls are rigid boxes of this package's
 ParallelBondMat (linear contact, never bonded) with the wall stiffness of Tables 2-3.
 """
+import functools
 import math
 import os
 from dataclasses import dataclass, asdict
@@ -204,11 +205,13 @@ PLUGIN_CLASSES = ("ClumpInertia", "ContactRecorder", "FabricTensorRecorder", "Po
                   "TrueWeight", "VerletInsertionSortCollider")
 
 
+@functools.lru_cache(maxsize=None)
 def class_layout():
     """A short digest of the plugin's classes as a saved scene holds them: each class's
     attributes, in their order, with their types. YADE's binary archives (.yade, .yade.gz)
     hold the values in that order and not by name, so a scene saved under another layout
-    would be read with its values in the wrong members, without an error."""
+    would be read with its values in the wrong members, without an error. (Computed once
+    per process: the loaded plugin does not change.)"""
     import hashlib
     import json
     import yade.wrapper
