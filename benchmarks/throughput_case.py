@@ -95,6 +95,16 @@ def replace_collider(name):
     O.engines = eng
 
 
+def yade_verlet_dist():
+    """Set the scene's InsertionSortCollider (YADE's) to YADE's own default verletDist. The
+    package's shear stage sets a smaller one for its own collider, whose kept pairs it thins;
+    with YADE's collider, whose box-overlapping pairs stay, it would only make it run more
+    often."""
+    import yade.wrapper
+    [e for e in O.engines if type(e) is yade.wrapper.InsertionSortCollider][0].verletDist = \
+        yade.wrapper.InsertionSortCollider().verletDist
+
+
 def dump_state(path):
     """The scene's state for a comparison of two runs (benchmarks/collider_examples.py), as
     an .npz: every body's id, position and velocity; every real interaction's ids, normal
@@ -212,11 +222,7 @@ def yade_stack():
                              [Law2_ScGeom_FrictPhys_CundallStrack()])
     O.engines = eng
     replace_collider("InsertionSortCollider")
-    # YADE's stack as YADE ships it: its collider at its own default verletDist (the package's
-    # shear stage sets a smaller one for its own collider, which with YADE's collider would only
-    # make it run more often: its box-overlapping pairs stay)
-    from yade.wrapper import InsertionSortCollider
-    [e for e in O.engines if isinstance(e, InsertionSortCollider)][0].verletDist = InsertionSortCollider().verletDist
+    yade_verlet_dist()
 
 
 def hexa_scene(radius_m):
