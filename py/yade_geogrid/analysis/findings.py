@@ -88,11 +88,17 @@ UNREINFORCED = re.compile(r"^none_([0-9.]+)kPa$")
 FRICTION = re.compile(r"^none_35kPa_mu([0-9.]+)$")
 
 
+def by_value(groups, pattern):
+    """The groups whose name `pattern` (a regex whose one group is a number) matches, as
+    (number, group) pairs in the order of the number: none_6.7kPa before none_20.5kPa."""
+    return sorted((float(m.group(1)), g) for g in groups for m in [pattern.match(g)] if m)
+
+
 def trend_sentences(table, pattern, variable, unit):
     """How the figures change with the variable that `pattern` (a regex whose one group is a
     number) reads from the group names, with whether its lowest and highest values can be
     told apart. variable, unit: how the sentence names it ("sigma_n", " kPa")."""
-    groups = sorted((float(m.group(1)), g) for g in table for m in [pattern.match(g)] if m)
+    groups = by_value(table, pattern)
     if len(groups) < 2:
         return []
     out = []

@@ -101,8 +101,9 @@ def report(out_dir, md_name="REPORT.md"):
         row["all_reached_10pct"] = all(f["reached_10pct"] for f in figs)
         table[group] = row
     figures = []
-    sets = [("unreinforced", [g for g in table if g.startswith("none_") and "mu" not in g]),
-            ("friction", [g for g in table if "_mu" in g]),
+    # the stress and friction studies in the order of sigma_n and of mu
+    sets = [("unreinforced", [g for _, g in findings.by_value(table, findings.UNREINFORCED)]),
+            ("friction", [g for _, g in findings.by_value(table, findings.FRICTION)]),
             ("reinforced_6.7kPa", [g for g in table if g.endswith("_6.7kPa")])]
     for title, groups in sets:
         if not groups:
