@@ -28,7 +28,6 @@ import numpy as np
 from yade import O
 from yade_geogrid.analysis.run_folder import RunFolder
 from yade_geogrid.procedures import micromechanics as mm, shearbox as sb
-from yade_geogrid.scene.masks import GRID_MASK
 
 
 def load_copy(path):
