@@ -3,12 +3,15 @@
 reference positions, beside the loads on its two spheres, for the most strained bonds and
 over the whole sheet.
 
-For each bond (a bonded pair of grid spheres) it reports its mid-point, its axial strain
+For each bond (a bonded pair of grid spheres) it reports its mid-point, its direction in plan
+(degrees from the shear direction x), its axial strain
 (centre distance / reference distance - 1), its bond force (F̄n, |F̄s|, |M̄b|), whether one of
 its spheres is secured (horizontal translations blocked at the box's walls), the distance of
 its mid-point from the nearest side wall, and the largest force a grain contact puts on
 either sphere. Beside the strain it prints the strain that force alone would give the bond
-in pure tension, F / (k̄n Ā l0): the order of magnitude of a rib loaded by one grain.
+in pure tension, F / (k̄n Ā l0): the order of magnitude of a rib loaded by one grain. Then
+the bonds broken so far: the law's counts, and the bonds of the run's eps_s = 0 strain file
+that the scene no longer holds, where they were.
 
 Run:  scripts/yade -n -x benchmarks/bond_strain_probe.py RUN_DIR [--scene FILE] [--top N]
           [--json OUT]
@@ -79,7 +82,40 @@ def bonds(ref):
     l0 = np.linalg.norm(ref.positions_m[k2] - ref.positions_m[k1], axis=1)
     strain = np.linalg.norm(cur[k2] - cur[k1], axis=1) / l0 - 1
     mid = 0.5 * (ref.positions_m[k1] + ref.positions_m[k2])
-    return dict(id1=i1, id2=i2, mid=mid, l0=l0, strain=strain, Fn=a[:, 2], Fs=a[:, 3], Mb=a[:, 4], kA=a[:, 5])
+    d0 = ref.positions_m[k2] - ref.positions_m[k1]
+    plan_deg = np.degrees(np.arctan2(np.abs(d0[:, 1]), np.abs(d0[:, 0])))   # 0: along x (the shear), 90: along y
+    return dict(id1=i1, id2=i2, mid=mid, l0=l0, plan_deg=plan_deg, strain=strain, Fn=a[:, 2], Fs=a[:, 3], Mb=a[:, 4], kA=a[:, 5])
+
+
+def broken(ref, g):
+    """The grid's broken bonds still held as interactions (pbState 1: in tension, 2: in
+    shear): (state, x [m], y [m], distance of the mid-point from the nearest side wall [m])."""
+    grid = {int(i) for i in ref.ids}
+    out = []
+    for I in O.interactions:
+        s = getattr(I.phys, "pbState", 0) if I.phys is not None else 0
+        if s in (1, 2) and I.id1 in grid and I.id2 in grid:
+            m = 0.5 * (O.bodies[I.id1].state.pos + O.bodies[I.id2].state.pos)
+            out.append((s, m[0], m[1], min(m[0], g.length_m - m[0], m[1], g.width_m - m[1])))
+    return out
+
+
+def lost_bonds(run, held, g):
+    """Bonds of the run's first bond-strain file (eps_s = 0) that the scene no longer holds:
+    (x [m], y [m], distance from the nearest side wall [m], direction in plan [deg from x]) at
+    their reference mid-points."""
+    path = run.grid_strain_csv(0)
+    if not os.path.exists(path):
+        return None
+    a = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    now = set(zip(held["id1"].tolist(), held["id2"].tolist()))
+    out = []
+    for row in a:
+        i, j = int(row[0]), int(row[1])
+        if (i, j) not in now and (j, i) not in now:
+            x, y = row[2], row[3]
+            out.append((x, y, min(x, g.length_m - x, y, g.width_m - y), math.degrees(math.atan2(abs(row[6]), abs(row[5])))))
+    return out
 
 
 def rank_correlation(x, y):
@@ -125,17 +161,29 @@ def main():
           f"spheres [N]: median {np.median(fb):.3g}, max {fb.max():.3g}")
     rho = rank_correlation(np.abs(b["strain"]), fb)
     print(f"rank correlation of |strain| with the largest contact force on its spheres: {rho:.3f}")
-    print(f"{'x mm':>7} {'y mm':>7} {'wall mm':>7} {'secured':>7} {'strain %':>9} {'Fn N':>9} {'|Fs| N':>8} "
+    print(f"{'x mm':>7} {'y mm':>7} {'to x deg':>8} {'wall mm':>7} {'secured':>7} {'strain %':>9} {'Fn N':>9} {'|Fs| N':>8} "
           f"{'|Mb| N mm':>9} {'F grain N':>9} {'F/(kA l0) %':>11}")
     top = []
     for k in order[:a.top]:
-        row = dict(x_mm=b["mid"][k, 0] * 1000, y_mm=b["mid"][k, 1] * 1000, wall_mm=wall[k] * 1000, secured=bool(sec[k]),
+        row = dict(x_mm=b["mid"][k, 0] * 1000, y_mm=b["mid"][k, 1] * 1000, plan_deg=b["plan_deg"][k], wall_mm=wall[k] * 1000, secured=bool(sec[k]),
                    strain_pct=b["strain"][k] * 100, Fn_N=b["Fn"][k], Fs_N=b["Fs"][k], Mb_Nmm=b["Mb"][k] * 1000,
                    grain_force_N=fb[k], one_grain_strain_pct=one_grain[k] * 100)
         top.append(row)
-        print(f"{row['x_mm']:7.1f} {row['y_mm']:7.1f} {row['wall_mm']:7.1f} {str(row['secured']):>7} {row['strain_pct']:9.3f} "
+        print(f"{row['x_mm']:7.1f} {row['y_mm']:7.1f} {row['plan_deg']:8.0f} {row['wall_mm']:7.1f} {str(row['secured']):>7} {row['strain_pct']:9.3f} "
               f"{row['Fn_N']:9.3g} {row['Fs_N']:8.3g} {row['Mb_Nmm']:9.3g} {row['grain_force_N']:9.3g} "
               f"{row['one_grain_strain_pct']:11.3g}")
+    gone = broken(ref, g)
+    laws = [f for e in O.engines if e.__class__.__name__ == "InteractionLoop" for f in e.lawDispatcher.functors
+            if hasattr(f, "brokenInTension")]
+    n_t, n_s = sum(f.brokenInTension for f in laws), sum(f.brokenInShear for f in laws)
+    print(f"the law's count of broken bonds (since the scene's law was made): {n_t} in tension, {n_s} in shear")
+    print(f"broken bonds still held as contacts: {sum(1 for x in gone if x[0] == 1)} in tension, "
+          f"{sum(1 for x in gone if x[0] == 2)} in shear" + "".join(
+              f"; ({x[1] * 1000:.1f}, {x[2] * 1000:.1f}) mm, {x[3] * 1000:.1f} mm from a wall" for x in gone))
+    lost = lost_bonds(run, b, g)
+    if lost is not None:
+        print(f"bonds of eps_s = 0 no longer held: {len(lost)}" + "".join(
+            f"; ({x * 1000:.1f}, {y * 1000:.1f}) mm at {d:.0f} deg, {w * 1000:.1f} mm from a wall" for x, y, w, d in lost))
     near = wall < 0.02
     print(f"bonds within 20 mm of a side wall: {near.sum()}, their |strain| median {np.median(np.abs(b['strain'][near])) * 100:.3g} % "
           f"against {np.median(np.abs(b['strain'][~near])) * 100:.3g} % elsewhere; of the {a.top} largest, "
@@ -144,6 +192,11 @@ def main():
         with open(a.json, "w") as fh:
             json.dump(dict(scene=scene, iteration=O.iter, shear_mm=shear_mm, n_bonds=len(b["strain"]),
                            strain_percentiles_pct=list(map(float, q)), rank_correlation=rho, top=top,
+                           lost=None if lost is None else [dict(x_mm=x * 1000, y_mm=y * 1000, wall_mm=w * 1000, plan_deg=d)
+                                                           for x, y, w, d in lost],
+                           broken_by_law=dict(tension=int(n_t), shear=int(n_s)),
+                           broken=[dict(state=int(x[0]), x_mm=x[1] * 1000, y_mm=x[2] * 1000, wall_mm=x[3] * 1000)
+                                   for x in gone],
                            near_wall=dict(n=int(near.sum()), median_pct=float(np.median(np.abs(b['strain'][near])) * 100)),
                            elsewhere_median_pct=float(np.median(np.abs(b['strain'][~near])) * 100)), fh, indent=1)
 
