@@ -53,6 +53,26 @@ def test_rankings_put_the_highest_ratio_and_the_least_dilation_first():
     assert ": told apart" in text[0]          # 0.10 against 2 sqrt(2 x 0.02^2 / 3) = 0.033
 
 
+def test_a_reinforced_sample_packed_otherwise_is_said_so():
+    # BG2's samples 0.7 kN/m^3 denser than the unreinforced ones, beyond 2 standard errors
+    # (2 sqrt(0.05^2/3 + 0.06^2/3) = 0.090); TG3's within them; BG1 with one seed: no verdict
+    table = {"none_6.7kPa": row(3, unit_weight_kN_m3=(14.96, 0.06)),
+             "BG2_6.7kPa": row(3, unit_weight_kN_m3=(15.67, 0.05)),
+             "TG3_6.7kPa": row(3, unit_weight_kN_m3=(15.00, 0.05)),
+             "BG1_6.7kPa": row(1, unit_weight_kN_m3=(15.3, float("nan"))),
+             "none_20.5kPa": row(3, unit_weight_kN_m3=(16.0, 0.05))}     # another normal stress: not compared
+    text = {s.split(",")[1].split()[0]: s for s in findings.density_sentences(table)}
+    assert sorted(text) == ["BG1_6.7kPa", "BG2_6.7kPa", "TG3_6.7kPa"]
+    assert "15.7 +- 0.05 kN/m^3 (3 seeds) against none_6.7kPa 15 +- 0.06 kN/m^3 (3 seeds)" in text["BG2_6.7kPa"]
+    assert "+0.71 kN/m^3" in text["BG2_6.7kPa"] and ": told apart" in text["BG2_6.7kPa"]
+    assert "differ by the packing as well as by the grid" in text["BG2_6.7kPa"]
+    assert "cannot be told apart at this spread" in text["TG3_6.7kPa"] and "packing" not in text["TG3_6.7kPa"]
+    assert "spread is not known" in text["BG1_6.7kPa"] and "not known yet" in text["BG1_6.7kPa"]
+    # without the unreinforced sample's unit weight there is nothing to compare with
+    table["none_6.7kPa"]["unit_weight_kN_m3"] = None
+    assert findings.density_sentences(table) == []
+
+
 def test_the_unreinforced_trend_with_the_normal_stress():
     table = {f"none_{s}kPa": case(3, (w, 0.01), dilation=(e, 0.002))
              for s, w, e in (("6.7", 0.95, -0.08), ("20.5", 0.85, -0.05), ("45", 0.75, -0.02))}

@@ -65,6 +65,14 @@ def test_replicate_statistics_are_those_of_the_records(built):
     assert g["mean_stress_ratio_2_10"] == pytest.approx(np.mean(windows), rel=1e-12)
     assert g["normal_strain_at_10pct"] == pytest.approx(np.mean(dilation), rel=1e-12)
     assert not table["TG3_6.7kPa"]["all_reached_10pct"]  # the tiny test stops at 5 %
+    # the prepared samples' unit weight, from their summaries
+    gammas = []
+    for s in (1, 2, 3):
+        with open(os.path.join(runs, f"none_6.7kPa_s{s}", "summary.json")) as fh:
+            gammas.append(json.load(fh)["sample"]["unit_weight_kN_per_m3"])
+    assert g["unit_weight_kN_m3"] == pytest.approx(np.mean(gammas), rel=1e-12)
+    assert g["unit_weight_kN_m3_sd"] == pytest.approx(np.std(gammas, ddof=1), rel=1e-9)
+    assert f"| {np.mean(gammas):.2f} +- " in open(os.path.join(runs, "REPORT.md")).read()
 
 
 def test_micromechanics_table_from_the_summaries(built):

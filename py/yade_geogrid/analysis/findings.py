@@ -21,6 +21,7 @@ FIGURES = (("mean_stress_ratio_2_10", "mean tau/sigma_n over eps_s = 2-10 %", +1
            ("peak_stress_ratio", "peak tau/sigma_n", +1, "highest"),
            ("normal_strain_at_10pct", "eps_n at eps_s = 10 % (compression positive)", +1, "least dilation"))
 PERCENT = {"normal_strain_at_10pct"}
+UNIT_WEIGHT = "unit_weight_kN_m3"   # the prepared sample's, kN/m^3 (None when a seed's summary lacks it)
 
 
 @dataclass(frozen=True)
@@ -43,8 +44,8 @@ def compare(a, b, key):
 
 
 def scale_unit(key):
-    """How a figure is shown: strains in per cent, ratios as they are."""
-    return (100.0, " %") if key in PERCENT else (1.0, "")
+    """How a figure is shown: strains in per cent, unit weights in kN/m^3, ratios as they are."""
+    return (100.0, " %") if key in PERCENT else (1.0, " kN/m^3") if key == UNIT_WEIGHT else (1.0, "")
 
 
 def value_text(row, key):
@@ -160,14 +161,36 @@ def zone_sentences(profiles):
     return out
 
 
+def density_sentences(table):
+    """At 6.7 kPa, each reinforced case's prepared unit weight against the unreinforced one's:
+    a grid is installed between guard walls and the layers close onto it, so its samples may
+    be packed otherwise, and a difference told apart means that the two cases' figures differ
+    by the packing as well as by the grid."""
+    ref = "none_6.7kPa"
+    if ref not in table or table[ref].get(UNIT_WEIGHT) is None:
+        return []
+    out = []
+    for g in table:
+        if not g.endswith("_6.7kPa") or g == ref or table[g].get(UNIT_WEIGHT) is None:
+            continue
+        c = compare(table[g], table[ref], UNIT_WEIGHT)
+        tail = (" Their figures differ by the packing as well as by the grid." if c.told_apart
+                else " Whether the packings differ is not known yet." if c.told_apart is None else "")
+        out.append(f"Prepared unit weight, {g} {value_text(table[g], UNIT_WEIGHT)} against {ref} "
+                   f"{value_text(table[ref], UNIT_WEIGHT)}: {comparison_text(c, UNIT_WEIGHT)}.{tail}")
+    return out
+
+
 def findings(table, profiles=()):
     """The report's findings section as Markdown lines: rankings of the reinforcement study at
-    6.7 kPa (the groups ending _6.7kPa, the unreinforced one among them), the unreinforced
+    6.7 kPa (the groups ending _6.7kPa, the unreinforced one among them) and its samples'
+    unit weights (density_sentences), the unreinforced
     figures against sigma_n and against the friction coefficient, and the high-force zones of
     `profiles` [(group, ForceProfile)]."""
     lines = []
     study = [g for g in table if g.endswith("_6.7kPa")]
     lines += ranking_sentences(table, study, "At 6.7 kPa")
+    lines += density_sentences(table)
     lines += stress_trend_sentences(table)
     lines += friction_trend_sentences(table)
     lines += zone_sentences(profiles)

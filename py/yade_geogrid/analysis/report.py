@@ -64,6 +64,16 @@ def micromechanics_table(runs):
     return out
 
 
+def prepared_unit_weight(run_dir):
+    """The unit weight [kN/m^3] of a run's prepared sample (its summary.json's), or None."""
+    path = os.path.join(run_dir, "summary.json")
+    if not os.path.exists(path):
+        return None
+    with open(path) as fh:
+        v = (json.load(fh).get("sample") or {}).get("unit_weight_kN_per_m3")
+    return None if v is None else float(v)
+
+
 def pm(mean, sd, fmt, sd_fmt=None):
     """'mean +- sd' in the given formats; the mean alone when sd is nan (one seed)."""
     if np.isnan(sd):
@@ -99,6 +109,13 @@ def report(out_dir, md_name="REPORT.md"):
             row[k] = float(v.mean())
             row[k + "_sd"] = float(v.std(ddof=1)) if len(v) > 1 else float("nan")
         row["all_reached_10pct"] = all(f["reached_10pct"] for f in figs)
+        # the prepared sample's unit weight, from the summaries (None unless every seed has one)
+        gammas = [prepared_unit_weight(d) for _, d in sorted(rs)]
+        if gammas and all(g is not None for g in gammas):
+            row["unit_weight_kN_m3"] = float(np.mean(gammas))
+            row["unit_weight_kN_m3_sd"] = float(np.std(gammas, ddof=1)) if len(gammas) > 1 else float("nan")
+        else:
+            row["unit_weight_kN_m3"] = row["unit_weight_kN_m3_sd"] = None
         table[group] = row
     figures = []
     # the stress and friction studies in the order of sigma_n and of mu
@@ -146,15 +163,17 @@ def report(out_dir, md_name="REPORT.md"):
     lines = [f"# Direct shear campaign: {out_dir}", "",
              "Figures from the runs' CSVs (`scripts/geogrid report DIR`); mean +- sample standard deviation over the "
              "seeds (the value alone for one seed). eps_n is compression positive; when a run stopped before eps_s = 10 % its last value is used "
-             "(column 'to 10 %').", "",
-             "| case | seeds | peak tau/sigma_n | eps_s at peak [%] | mean tau/sigma_n, eps_s 2-10 % | eps_n at 10 % [%] | to 10 % |",
-             "|---|---|---|---|---|---|---|"]
+             "(column 'to 10 %'); gamma is the prepared sample's unit weight.", "",
+             "| case | seeds | peak tau/sigma_n | eps_s at peak [%] | mean tau/sigma_n, eps_s 2-10 % | eps_n at 10 % [%] | to 10 % | "
+             "gamma [kN/m^3] |",
+             "|---|---|---|---|---|---|---|---|"]
     for g, r in table.items():
         lines.append(f"| {g} | {len(r['seeds'])} | {pm(r['peak_stress_ratio'], r['peak_stress_ratio_sd'], '.3f')} | "
                      f"{pm(100 * r['shear_strain_at_peak'], 100 * r['shear_strain_at_peak_sd'], '.2f')} | "
                      f"{pm(r['mean_stress_ratio_2_10'], r['mean_stress_ratio_2_10_sd'], '.3f')} | "
                      f"{pm(100 * r['normal_strain_at_10pct'], 100 * r['normal_strain_at_10pct_sd'], '.2f')} | "
-                     f"{'yes' if r['all_reached_10pct'] else 'no'} |")
+                     f"{'yes' if r['all_reached_10pct'] else 'no'} | "
+                     f"{'-' if r['unit_weight_kN_m3'] is None else pm(r['unit_weight_kN_m3'], r['unit_weight_kN_m3_sd'], '.2f')} |")
     found = findings.findings(table, [(g, p) for p, g in prof])
     if found:
         lines += ["", "## What the figures show", "",
