@@ -9,13 +9,17 @@ clump's second member in the next subdomain) | bonds (spheres, and a row of para
 spheres across every subdomain, both ends held, sagging under its weight) | servo (spheres
 under a plate held at 2 kPa by NormalStressServo, the plate on the master: under mpy with
 the servo's parallelMode, its force and stiffness summed over the ranks, and
-mpy.MASTER_UPDATE_STATES so that the plate's motion reaches the workers).
+mpy.MASTER_UPDATE_STATES so that the plate's motion reaches the workers) | recorders (spheres,
+with a FabricTensorRecorder and a PolarHistogramRecorder every STEPS / 4 steps, under mpy in
+parallelMode: each contact counted on one rank, the ranks' contacts gathered, the master
+writing; their files go to PROBE_OUT, default a temporary folder; the lattice is 1.98 radii
+apart, so that its neighbours touch, across the subdomains' boundaries too, from the start).
 PROBE_OWN_COLLIDER=1 keeps the package's VerletInsertionSortCollider; PROBE_MERGE=1 merges
 the subdomains into the master at the end (mpirun(withMerge=True)).
 Prints RESULT (bodies, real interactions, the floor's force, the grains' mean height; for
-servo also the plate's height and measured stress) and, for bonds, ROW (the bonded spheres'
-heights)."""
-import json, os, sys
+servo also the plate's height and measured stress; for recorders their last figures and the
+rows written) and, for bonds, ROW (the bonded spheres' heights)."""
+import json, os, sys, tempfile
 from yade import O, utils, Vector3
 from yade.wrapper import *
 from yade_geogrid.scene import bonds, materials
@@ -31,10 +35,11 @@ mat = O.materials.append(materials.make_material(materials.SUBBALLAST.replace(kn
 r = 0.01
 ids = []
 nx, ny, nz = 6 * workers, 6, 6
+sp = 1.98 if case == "recorders" else 2.2   # recorders: a lattice whose neighbours touch from the start
 for i in range(nx):
     for j in range(ny):
         for k in range(nz):
-            c = Vector3(i * 2.2 * r, j * 2.2 * r, r + k * 2.2 * r + 0.001 * ((i * 7 + j * 3 + k) % 5))
+            c = Vector3(i * sp * r, j * sp * r, r + k * sp * r + (0 if case == "recorders" else 0.001 * ((i * 7 + j * 3 + k) % 5)))
             if case in ("clumps", "split_clumps"):
                 cid, mids = O.bodies.appendClumped([utils.sphere(c, r, material=mat),
                                                     utils.sphere(c + Vector3(0.6 * r, 0, 0), 0.7 * r, material=mat)])
@@ -67,11 +72,33 @@ if case == "servo":   # a plate 1 mm above the highest grain, pushed down to 2 k
                               parallelMode=rank is not None)
     k = [n for n, e in enumerate(O.engines) if e.__class__.__name__ == "NewtonIntegrator"][0]
     O.engines = O.engines[:k] + [servo] + O.engines[k:]
+recorders = []
+if case == "recorders":
+    out = os.getenv("PROBE_OUT") or tempfile.mkdtemp(prefix="mpi_probe_")
+    par = rank is not None
+    recorders = [FabricTensorRecorder(file=os.path.join(out, "fabric.csv"), iterPeriod=max(1, steps // 4), parallelMode=par,
+                                      label="fabric"),
+                 PolarHistogramRecorder(file=os.path.join(out, "polar.csv"), iterPeriod=max(1, steps // 4), parallelMode=par,
+                                        label="polar")]
+    O.engines = O.engines + recorders
 O.dt = 0.2 * utils.PWaveTimeStep()
 
 
-def servo_result():
-    return dict(plate_z=O.bodies[servo.ids[0]].state.pos[2], stress=servo.measuredStress, stiffness=servo.contactStiffness) if servo else {}
+def extra_result():
+    out = {}
+    if servo:
+        out.update(plate_z=O.bodies[servo.ids[0]].state.pos[2], stress=servo.measuredStress, stiffness=servo.contactStiffness)
+    if recorders and (rank is None or rank == 0):
+        fab, pol = recorders
+        rows = {}
+        for r in recorders:
+            with open(r.file) as fh:
+                rows[os.path.basename(r.file)] = [ln.strip().split(",") for ln in fh][1:]
+        out.update(fabric=[[fab.fabric[i, j] for j in range(3)] for i in range(3)], fabric_contacts=fab.nContacts,
+                   polar_counts=list(pol.counts), polar_contacts=pol.nContacts, anisotropy=pol.anisotropy,
+                   principal_direction=pol.principalDirection, force_anisotropy=pol.forceAnisotropy,
+                   mean_normal_force=list(pol.meanNormalForce), rows=rows)
+    return out
 
 
 if rank is not None:
@@ -105,7 +132,7 @@ if rank is not None:
             print("ROW", json.dumps([round(rz[b], 9) for b in ROW]), flush=True)
         if mp.rank == 0:
             print("RESULT", json.dumps(dict(case=case, ranks=size, merged=False, iter=O.iter, grains=n, real=nr,
-                                            floor_fz=O.forces.f(floor)[2], mean_z=z / max(n, 1), **servo_result())), flush=True)
+                                            floor_fz=O.forces.f(floor)[2], mean_z=z / max(n, 1), **extra_result())), flush=True)
     mp.MPI.Finalize()
 else:
     O.run(steps, True)
@@ -114,6 +141,6 @@ else:
     zs = sorted((O.bodies[b].state.pos[2] for (b, m, i) in ids))
     print("RESULT", json.dumps(dict(case=case, ranks=1, iter=O.iter, bodies=len(O.bodies),
                                     real=sum(1 for x in O.interactions if x.isReal),
-                                    floor_fz=O.forces.f(floor, True)[2], mean_z=sum(zs) / len(zs), **servo_result())),
+                                    floor_fz=O.forces.f(floor, True)[2], mean_z=sum(zs) / len(zs), **extra_result())),
           flush=True)
 os._exit(0)

@@ -12,6 +12,10 @@
 #include <fstream>
 #include <sstream>
 
+#ifdef YADE_MPI
+#include <mpi.h>
+#endif
+
 namespace yade {
 
 YADE_PLUGIN((ContactRecorder)(FabricTensorRecorder)(PolarHistogramRecorder));
@@ -41,8 +45,86 @@ void ContactRecorder::useCurrentScene()
 	scene = Omega::instance().getScene().get();
 }
 
-std::vector<ContactRecorder::Sample> ContactRecorder::selectContacts()
+void ContactRecorder::checkParallelMode() const
 {
+	if (!parallelMode) return;
+#ifdef YADE_MPI
+	if (realPeriod != 0 || virtPeriod != 0)
+		throw std::runtime_error(getClassName() + ".parallelMode is True with realPeriod = " + std::to_string(realPeriod) + ", virtPeriod = "
+		                         + std::to_string(virtPeriod) + ": expected both 0 (the ranks must run the recorder at the same steps: "
+		                                                        "use iterPeriod)");
+#else
+	throw std::runtime_error(getClassName() + ".parallelMode is True, but this YADE is built without MPI: expected False, or a YADE built "
+	                                          "with its MPI feature (scripts/bootstrap --mpi)");
+#endif
+}
+
+bool ContactRecorder::ownedHere(const Body& b1, const Body& b2) const
+{
+#ifdef YADE_MPI
+	if (parallelMode) {
+		const Body::id_t s1 = b1.subdomain, s2 = b2.subdomain;
+		const Body::id_t owner = (s1 == 0 || s2 == 0) ? std::max(s1, s2) : std::min(s1, s2);
+		return owner == scene->subdomain;
+	}
+#endif
+	(void)b1;
+	(void)b2;
+	return true;
+}
+
+bool ContactRecorder::writesFiles() const
+{
+#ifdef YADE_MPI
+	if (parallelMode) return scene->subdomain == 0;
+#endif
+	return true;
+}
+
+std::vector<ContactRecorder::Sample> ContactRecorder::gathered(std::vector<Sample> mine) const
+{
+	if (!parallelMode) return mine;
+#ifdef YADE_MPI
+	constexpr int       width = 8; // normal, point, normal force, force
+	std::vector<double> flat;
+	flat.reserve(mine.size() * width);
+	for (const auto& c : mine) {
+		for (int i = 0; i < 3; ++i)
+			flat.push_back(double(c.normal[i]));
+		for (int i = 0; i < 3; ++i)
+			flat.push_back(double(c.point[i]));
+		flat.push_back(double(c.normalForce));
+		flat.push_back(double(c.force));
+	}
+	MPI_Comm comm = scene->getComm();
+	int      size = 0;
+	MPI_Comm_size(comm, &size);
+	int              n = int(flat.size());
+	std::vector<int> counts(size), offsets(size, 0);
+	MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+	for (int r = 1; r < size; ++r)
+		offsets[r] = offsets[r - 1] + counts[r - 1];
+	std::vector<double> all(size_t(offsets[size - 1] + counts[size - 1]));
+	MPI_Allgatherv(flat.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, comm);
+	// in the order of the ranks, the same on every rank: every rank computes the same figures
+	std::vector<Sample> out;
+	out.reserve(all.size() / width);
+	for (size_t k = 0; k + width <= all.size(); k += width) {
+		const double* v = &all[k];
+		out.push_back(Sample { Vector3r(v[0], v[1], v[2]), Vector3r(v[3], v[4], v[5]), Real(v[6]), Real(v[7]) });
+	}
+	return out;
+#else
+	checkParallelMode(); // throws
+	return mine;
+#endif
+}
+
+std::vector<ContactRecorder::Sample> ContactRecorder::selectContacts() { return gathered(ownContacts()); }
+
+std::vector<ContactRecorder::Sample> ContactRecorder::ownContacts()
+{
+	checkParallelMode();
 	const Classes       which      = classes();
 	const int           sphereType = Sphere::getClassIndexStatic();
 	std::vector<Sample> out;
@@ -61,6 +143,7 @@ std::vector<ContactRecorder::Sample> ContactRecorder::selectContacts()
 		if (!b1 || !b2 || !b1->shape || !b2->shape) continue;
 		if (b1->shape->getClassIndex() != sphereType || b2->shape->getClassIndex() != sphereType) continue; // boundaries
 		if (b1->isClumpMember() && b1->clumpId == b2->clumpId) continue;                                    // inside one clump
+		if (!ownedHere(*b1, *b2)) continue;                                                                   // another rank's
 		const bool g1 = isGrid(*b1), g2 = isGrid(*b2);
 		const int  nGrid = int(g1) + int(g2);
 		bool       keep  = false;
@@ -94,7 +177,7 @@ boost::python::dict ContactRecorder::pySelectedContacts()
 {
 	useCurrentScene();
 	boost::python::list normal, point, normalForce, force;
-	for (const auto& c : selectContacts()) {
+	for (const auto& c : ownContacts()) {
 		normal.append(c.normal);
 		point.append(c.point);
 		normalForce.append(c.normalForce);
@@ -110,7 +193,7 @@ boost::python::dict ContactRecorder::pySelectedContacts()
 
 void ContactRecorder::appendRows(const std::string& header, const std::string& rows) const
 {
-	if (file.empty()) return;
+	if (file.empty() || !writesFiles()) return;
 	std::error_code ec;
 	const bool      fresh = !std::filesystem::exists(file, ec) || std::filesystem::file_size(file, ec) == 0;
 	std::ofstream   out(file, std::ios::app);

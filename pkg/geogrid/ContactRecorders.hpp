@@ -22,8 +22,11 @@ public:
 		Vector3r normal, point;
 		Real     normalForce, force;
 	};
-	// Contacts selected by class and region, in the current scene.
+	// Contacts selected by class and region, in the current scene; with parallelMode, this
+	// rank's own (ownedHere) gathered with every other rank's, on every rank (collective).
 	std::vector<Sample> selectContacts();
+	// This rank's contacts (all of them without parallelMode).
+	std::vector<Sample> ownContacts();
 	// Shear strain from the strain body's displacement (NaN without a strain body).
 	Real currentShearStrain();
 	// The selection as Python lists: {'normal', 'point', 'normalForce', 'force'}.
@@ -34,6 +37,14 @@ protected:
 	Classes classes() const;
 	bool    isGrid(const Body& b) const { return (b.groupMask & gridMask) != 0; }
 	void    useCurrentScene(); // scene = Omega's current scene (calls from Python have none)
+	// With parallelMode: whether this rank counts the contact of b1 and b2, so that each is
+	// counted once over the ranks (true without parallelMode).
+	bool ownedHere(const Body& b1, const Body& b2) const;
+	// With parallelMode: `mine` followed by every other rank's samples, in the order of the
+	// ranks (MPI_Allgatherv); `mine` itself without it.
+	std::vector<Sample> gathered(std::vector<Sample> mine) const;
+	bool                writesFiles() const; // rank 0 only, with parallelMode
+	void                checkParallelMode() const; // parallelMode without MPI, or with real/virtual periods: an error
 	// Appends `row` to `file`, writing `header` first when the file is new or empty; the file
 	// is closed after each call so that an interrupted run keeps every row written.
 	void appendRows(const std::string& header, const std::string& rows) const;
@@ -59,6 +70,7 @@ public:
 		((Vector3r, strainOrigin, Vector3r::Constant(std::numeric_limits<Real>::quiet_NaN()), , "Position of the strain body at zero shear strain [m]. NaN (default): its position at the recorder's first call."))
 		((Real, shearStrain, std::numeric_limits<Real>::quiet_NaN(), Attr::readonly, "Shear strain at the last call [-] (NaN without strain body)."))
 		((int, nContacts, 0, Attr::readonly, "Number of contacts counted at the last call [-]."))
+		((bool, parallelMode, false, , "Under yade.mpy (a YADE built with MPI): every rank runs the recorder at the same step; each counts the contacts whose two bodies' subdomains make it their owner (the lower worker's subdomain, or the worker's for a contact with a master's body), the ranks' contacts are gathered (MPI_Allgatherv) and every rank computes the figures of all of them; only the master (subdomain 0) writes :yref:`file<ContactRecorder.file>`. The call is collective: the recorder must run on every rank at the same steps (iterPeriod; realPeriod and virtPeriod are refused). ``selectedContacts()`` from Python stays the calling rank's own. True without MPI is an error at the first call. Default False."))
 		,
 		/*ctor*/,
 		.def("selectedContacts", &ContactRecorder::pySelectedContacts, "The contacts this recorder counts in the current scene, as a dict of lists: 'normal' (unit, body 1 → body 2), 'point' (contact point [m]), 'normalForce' (|F_n| [N]) and 'force' (|F_n + F_s| [N]).")

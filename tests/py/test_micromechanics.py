@@ -257,6 +257,28 @@ def test_recorder_appends_rows_with_shear_strain(tmp_path):
         mm.fabric_recorder(path, strain=(0, 0.0))
 
 
+def test_parallel_recorders_without_mpi_are_refused_before_a_row_is_written(tmp_path):
+    # parallelMode gathers the contacts over MPI ranks: in a YADE built without MPI (CI's) it
+    # is an error naming the setting, at the first call, and the file is not written
+    import yade.config
+    if "MPI" in yade.config.features:
+        pytest.skip("this YADE has MPI: parallelMode is valid here (tests/py/test_mpi.py)")
+    fixed_spheres(cluster())
+    one_step()
+    for cls in (FabricTensorRecorder, PolarHistogramRecorder):
+        path = tmp_path / f"{cls.__name__}.csv"
+        rec = cls(file=str(path), parallelMode=True, iterPeriod=1)
+        with pytest.raises(RuntimeError, match=f"{cls.__name__}.parallelMode is True, but this YADE is built without MPI"):
+            rec.compute()
+        O.engines = O.engines + [rec]
+        with pytest.raises(RuntimeError, match="parallelMode is True"):
+            O.step()
+        assert not path.exists()
+        O.engines = O.engines[:-1]
+        with pytest.raises(RuntimeError, match="parallelMode is True"):
+            rec.selectedContacts()
+
+
 def test_measurement_stress_equals_yades_stress_for_the_whole_sample():
     # spheres and two clumps, no walls: the particle-wise sum of Eq. 4 over every particle
     # equals YADE's interaction-wise getStress exactly (up to the transpose).

@@ -55,3 +55,35 @@ def test_servo_on_ranks_equals_the_serial_run(ranks):
     # a worker's contribution left out would change the stress by a large fraction
     for k in ("plate_z", "stress", "stiffness", "floor_fz", "mean_z"):
         assert parallel[k] == pytest.approx(serial[k], rel=1e-9, abs=1e-12), k
+
+
+@pytest.mark.parametrize("ranks", [2, 3])
+def test_recorders_on_ranks_equal_the_serial_run(ranks):
+    """The fabric and polar recorders in parallelMode: each contact counted once over the
+    ranks (the slabs' grains touch across every boundary), the ranks' contacts gathered, the
+    master alone writing the rows, which are the serial run's to round-off."""
+    steps = 400
+    exe = yade_exe()
+    serial = result([exe, "-n", "-x", PROBE, "recorders", str(steps), str(ranks - 1)])
+    parallel = result(["mpiexec", "--allow-run-as-root", "--oversubscribe", "-n", str(ranks), exe, "-n", "-x", PROBE,
+                       "recorders", str(steps)])
+    assert parallel["ranks"] == ranks and parallel["iter"] == serial["iter"] == steps
+    # the lattice's neighbours touch from the start (about 540 contacts at the last call, step 300),
+    # across the boundaries between the slabs too
+    assert serial["fabric_contacts"] > 100
+    assert parallel["fabric_contacts"] == serial["fabric_contacts"] == serial["polar_contacts"] == parallel["polar_contacts"]
+    assert parallel["polar_counts"] == serial["polar_counts"]
+    # figures of the same contacts summed in another order: round-off (a rank's share left out or
+    # counted twice changes the count above, and the fabric by far more than this)
+    for i in range(3):
+        assert parallel["fabric"][i] == pytest.approx(serial["fabric"][i], rel=1e-9, abs=1e-12)
+    for k in ("anisotropy", "principal_direction", "force_anisotropy"):
+        assert parallel[k] == pytest.approx(serial[k], rel=1e-9, abs=1e-9), k
+    assert parallel["mean_normal_force"] == pytest.approx(serial["mean_normal_force"], rel=1e-9, abs=1e-12)
+    # the files: the master's rows, once each (every steps / 4 from step steps / 4: three calls in
+    # `steps` steps), as the serial run's
+    for name, per_call in (("fabric.csv", 1), ("polar.csv", 36)):
+        s, p = serial["rows"][name], parallel["rows"][name]
+        assert len(p) == len(s) == 3 * per_call, name
+        for a, b in zip(s, p):
+            assert [float(x) for x in b] == pytest.approx([float(x) for x in a], rel=1e-9, abs=1e-12, nan_ok=True), name
