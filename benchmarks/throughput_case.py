@@ -303,8 +303,9 @@ def main(case, args):
         if args["stack"] == "yade":
             O.interactions.clear()   # YADE's stack starts from the positions alone (no bonds: unreinforced samples)
             yade_stack()
-        elif args.get("collider") == "yade":   # the package's stack with YADE's collider
-            replace_collider("InsertionSortCollider")
+        elif args.get("collider") == "yade":   # the package's stack with YADE's collider, as it was before
+            replace_collider("InsertionSortCollider")   # this package's collider: at YADE's default verletDist
+            yade_verlet_dist()
         info["source"] = f"quick unreinforced sample {args['sample']}, consolidated, sheared at {v:g} m/s"
     elif case == "hexa":
         hexa_scene(args["radius_m"])
