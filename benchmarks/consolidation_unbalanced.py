@@ -7,7 +7,9 @@ Reads the run folder, writes nothing.
 
 Run:  scripts/yade -j1 -n -x benchmarks/consolidation_unbalanced.py RUN_DIR [STEPS] [TOP] [SAFETY]
       (STEPS default 20000, TOP default 12; SAFETY: the time-step safety factor of the shear
-      box's engines, shearbox.engines(timestep_safety=...), default the package's 0.8)
+      box's engines, shearbox.engines(timestep_safety=...), default the package's 0.8;
+      STEPPER=clump in the environment: shearbox.engines(clump_rotation_step=True), the
+      stepper that also counts each clump's rotation about its centre)
 """
 import functools
 import os
@@ -31,6 +33,10 @@ def main(run_dir, steps, top, safety=None):
         if not 0 < safety <= 1:
             sys.exit(f"SAFETY {safety} is invalid: expected a time-step safety factor in (0, 1]")
         sb.engines = functools.partial(sb.engines, timestep_safety=safety)
+    if os.getenv("STEPPER", "yade") not in ("yade", "clump"):
+        sys.exit(f"STEPPER={os.getenv('STEPPER')} is invalid: expected 'yade' or 'clump'")
+    if os.getenv("STEPPER") == "clump":   # the package's ClumpStiffnessTimeStepper
+        sb.engines = functools.partial(sb.engines, clump_rotation_step=True)
 
     def limited(*a, **k):   # the run's consolidation, for at most `steps` steps
         k["max_steps"] = steps
@@ -40,6 +46,9 @@ def main(run_dir, steps, top, safety=None):
             print("not settled:", e, flush=True)
     sb.consolidate = limited
     ds.consolidate_prepared(run_dir, state, case.normal_stress_Pa, ds.shear_preset(case), progress=True)
+    ts = [e for e in O.engines if e.__class__.__name__.endswith("TimeStepper")][0]
+    print(f"time step {O.dt:.4g} s ({ts.__class__.__name__}"
+          + (f"; its clumps' rotation step {ts.clumpRotationDt:.4g} s)" if hasattr(ts, "clumpRotationDt") else ")"), flush=True)
     true = subballast.true_masses()
     rows = []
     for c, res in zip(state.clump_ids, subballast.clump_resultants(state.clump_ids)):

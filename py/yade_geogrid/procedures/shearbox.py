@@ -199,7 +199,7 @@ def boundary_stresses(box: ShearBox):
 
 
 # every class the plugin registers (its YADE_PLUGIN lists in pkg/geogrid/*.cpp)
-PLUGIN_CLASSES = ("ClumpInertia", "ContactRecorder", "FabricTensorRecorder", "PolarHistogramRecorder",
+PLUGIN_CLASSES = ("ClumpInertia", "ClumpStiffnessTimeStepper", "ContactRecorder", "FabricTensorRecorder", "PolarHistogramRecorder",
                   "Ig2_Sphere_Sphere_ScGeomNoIncrement", "NormalStressServo", "ParallelBondMat", "ParallelBondPhys",
                   "Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys", "Law2_ScGeom6D_ParallelBondPhys_ParallelBond",
                   "TrueWeight", "VerletInsertionSortCollider")
@@ -277,18 +277,22 @@ def sphere_sample(box: ShearBox, radius_m: float, rel_fuzz: float = 0.2, params=
     return sp.toSimulation(material=mat)
 
 
-def engines(box: ShearBox, servo, damping=0.7, gravity=(0, 0, -materials.G), extra=(), timestep_safety=0.8):
+def engines(box: ShearBox, servo, damping=0.7, gravity=(0, 0, -materials.G), extra=(), timestep_safety=0.8,
+            clump_rotation_step=False):
     """Engine list of a shear-box scene: the parallel-bond law stack, YADE's
-    GlobalStiffnessTimeStepper (which sees the bond and wall stiffnesses), the servo, then
+    GlobalStiffnessTimeStepper (which sees the bond and wall stiffnesses; with
+    clump_rotation_step, the package's ClumpStiffnessTimeStepper, which also bounds the step by
+    each clump's rotation about its own centre), the servo, then
     `extra` engines, then NewtonIntegrator with local damping `damping` (PFC3D's default 0.7;
     the reproduced paper does not state its value) and `gravity` [m/s^2]. With density
     scaling, switch gravity off: scaling the density scales the self-weight too. With contact
     dashpots in the scene's materials the time-step safety is multiplied by their factor
     (bonds.dashpot_step_factor: the stepper sees the springs only)."""
-    from yade.wrapper import GlobalStiffnessTimeStepper
+    from yade.wrapper import ClumpStiffnessTimeStepper, GlobalStiffnessTimeStepper
     from ..scene import bonds
     eng = bonds.engines(damping=damping, gravity=gravity, extra=[servo, *extra])
-    eng.insert(3, GlobalStiffnessTimeStepper(timestepSafetyCoefficient=timestep_safety * bonds.dashpot_step_factor(),
+    stepper = ClumpStiffnessTimeStepper if clump_rotation_step else GlobalStiffnessTimeStepper
+    eng.insert(3, stepper(timestepSafetyCoefficient=timestep_safety * bonds.dashpot_step_factor(),
                                              timeStepUpdateInterval=50, label="timestepper"))
     return eng
 
