@@ -324,7 +324,7 @@ def main(case, args):
     O.run(warmup, True)
     rss = rss_bytes() - rss0
     O.timingEnabled = True
-    before = {id(e): e.execTime for e in O.engines}
+    before = [e.execTime for e in O.engines]   # by position: an engine loaded with the scene gets a new wrapper at each access
     block_s, probes = [], []
     probe = None
     if args.get("probe"):   # the machine's 1- and 2-thread speed next to every block (see omp_probe.py)
@@ -359,9 +359,9 @@ def main(case, args):
     # as long from one minute to the next, and a disturbance only ever slows it down
     per_step = min(block_s) / steps
     shares, total_ns = {}, 0
-    for e in O.engines:
+    for e, t0 in zip(O.engines, before):
         name = e.label or e.__class__.__name__
-        ns = e.execTime - before[id(e)]
+        ns = e.execTime - t0
         shares[name] = shares.get(name, 0) + ns
         total_ns += ns
     print("RESULT " + json.dumps(dict(
