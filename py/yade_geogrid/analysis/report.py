@@ -40,12 +40,7 @@ def micromechanics_table(runs):
     keys += [(f"grid {k} {p} %", "grid_strain_pct", (str(p), k)) for p in (5, 10) for k in ("max", "mean")]
     out = {}
     for group, rs in runs.items():
-        sums = []
-        for _, d in sorted(rs):
-            path = os.path.join(d, "summary.json")
-            if os.path.exists(path):
-                with open(path) as fh:
-                    sums.append(json.load(fh))
+        sums = [sm for sm in (read_summary(d) for _, d in sorted(rs)) if sm is not None]
         if not sums:
             continue
         row = {}
@@ -64,13 +59,18 @@ def micromechanics_table(runs):
     return out
 
 
-def prepared_unit_weight(run_dir):
-    """The unit weight [kN/m^3] of a run's prepared sample (its summary.json's), or None."""
+def read_summary(run_dir):
+    """A run's summary.json as a dict, or None for a run that has not finished."""
     path = os.path.join(run_dir, "summary.json")
     if not os.path.exists(path):
         return None
     with open(path) as fh:
-        v = (json.load(fh).get("sample") or {}).get("unit_weight_kN_per_m3")
+        return json.load(fh)
+
+
+def prepared_unit_weight(run_dir):
+    """The unit weight [kN/m^3] of a run's prepared sample (its summary.json's), or None."""
+    v = ((read_summary(run_dir) or {}).get("sample") or {}).get("unit_weight_kN_per_m3")
     return None if v is None else float(v)
 
 
