@@ -76,6 +76,29 @@ def test_summary_keys_ranges_and_files(tiny_run):
     sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
     assert SMALL.shear_damping != SMALL.damping
     assert bonds.labelled("newton").damping == summary["shear_damping"] == SMALL.shear_damping
+    # consolidated and sheared with the clump stepper (the preparation with YADE's)
+    assert type(bonds.labelled("timestepper")).__name__ == summary["levers"]["time_stepper"] == "ClumpStiffnessTimeStepper"
+
+
+def test_the_shear_force_counts_what_the_grid_carries_to_the_fixed_half(tiny_run):
+    """The grid's secured spheres are held by the fixed half: the force the grid carries to
+    them is part of the fixed half's reaction, and with it the shear force balances the force
+    driving the moving half. What is left between the two is the sample's change of momentum
+    and the shear damping's drag on the grains, here under 1 % of the drive at every row from
+    1 mm on (the row at 0 mm is taken while the moving half starts); 2 % is the bound, and
+    the anchors' share is several times that, so that leaving it out fails."""
+    out = tiny_run[1]
+    rows = records.read_csv(os.path.join(out, "results.csv"))[1:]
+    assert len(rows) == 3
+    for r in rows:
+        drive, shear, anchors = r["moving_half_force_N"], r["shear_force_N"], r["anchor_force_N"]
+        assert shear == pytest.approx(drive, rel=0.02)
+        assert anchors > 0.05 * drive
+    box = sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
+    from yade import O
+    grid = {b.id for b in O.bodies if b.groupMask & masks.GRID_MASK}
+    assert box.anchors and set(box.anchors) <= grid
+    assert all(O.bodies[i].state.blockedDOFs == "xy" for i in box.anchors)
 
 
 def test_summary_micromechanics_at_the_snapshots(tiny_run):

@@ -133,7 +133,8 @@ def test_servo_holds_during_shear_and_the_box_balances(consolidated, tmp_path):
         O.step()
         rec()
     so_far = rec.running_stress_ratio()
-    _, ff, fp = sb.horizontal_forces(box)
+    _, ff, fp, fa = sb.horizontal_forces(box)
+    assert fa == 0 and box.anchors == []   # no grid
     sixth = (ff + fp) / GEOM.length_m / GEOM.width_m / TARGET
     row = rec(force=True)   # samples the same forces once more: the row is the mean of six
     assert row["stress_ratio"] == pytest.approx((5 * so_far + sixth) / 6, rel=1e-12)
@@ -145,7 +146,7 @@ def test_servo_holds_during_shear_and_the_box_balances(consolidated, tmp_path):
     drive = carried = 0.0
     for _ in range(100):
         O.run(20, True)
-        fm, ff, fp = sb.horizontal_forces(box)
+        fm, ff, fp, _ = sb.horizontal_forces(box)
         drive += -fm
         carried += ff + fp
     print(f"shear 1 mm: mean plate stress {mean_sigma:.3f} kPa (target {TARGET / 1e3:g}); at rest: drive "
@@ -203,6 +204,12 @@ def test_record_csv_has_units_and_appends(consolidated, tmp_path):
     with open(out, "rb") as fh:
         raw = fh.read()
     assert b"\r" not in raw and raw.count(b"\n") == 4     # one line ending (LF) for header and rows alike
+    # a record with other columns (another version's) is refused, not appended to
+    lines[1] = lines[1].replace(",anchor_force_N", "")
+    with open(out, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    with pytest.raises(ValueError, match="has the columns .* expected .*anchor_force_N to append to it"):
+        shearing.ShearRecorder(box=box, servo=servo, path=out, target_stress_Pa=TARGET, every_m=1e-3)
 
 
 def test_inertial_number_formula_and_warning(capsys):

@@ -296,6 +296,7 @@ def install_in_box(box, name, params=None, secure="walls", secure_margin_m=0.004
                 O.bodies[i].state.blockedDOFs = SECURED_DOFS
                 O.bodies[i].state.vel = (0, 0, 0)     # blocked DOFs keep their velocity
                 secured.append(i)
+    box.anchors = secured       # the fixed half holds them: their reaction is part of its own
     return Installation(gb, guards, secured, (lo - guard_thickness_m, hi + guard_thickness_m), n_bonds)
 
 

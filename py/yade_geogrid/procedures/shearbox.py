@@ -12,7 +12,7 @@ ParallelBondMat (linear contact, never bonded) with the wall stiffness of Tables
 import functools
 import math
 import os
-from dataclasses import dataclass, asdict
+from dataclasses import dataclass, asdict, field
 from typing import List, Optional
 
 from yade import O, utils
@@ -56,12 +56,15 @@ class BoxGeometry:
 
 @dataclass
 class ShearBox:
-    """Body ids of a built box."""
+    """Body ids of a built box. anchors: the spheres of a grid secured to the walls
+    (grids.install_in_box), held horizontally by the fixed half, whose horizontal reaction is
+    therefore part of the fixed half's."""
     geometry: BoxGeometry
     lower: List[int]
     upper: List[int]
     plate: int
     moving_half: str = "lower"
+    anchors: List[int] = field(default_factory=list)
 
     @property
     def moving(self):
@@ -168,15 +171,18 @@ def set_shear_velocity(box: ShearBox, velocity_m_s: float):
 
 
 def horizontal_forces(box: ShearBox):
-    """x-forces [N] that the sample exerts on the moving half, the fixed half and the plate,
-    from the last step's contact forces (O.forces)."""
+    """x-forces [N] that the sample exerts on the moving half, the fixed half's walls, the
+    plate and, through the grid, on the grid's anchors (box.anchors: the secured spheres, held
+    by the fixed half), from the last step's forces (O.forces). At rest the moving half's
+    balances the sum of the other three: moving + fixed + plate + anchors = 0."""
     # sync: called from inside a step (a PyRunner) the per-thread force buffers are not
     # summed yet, and with several OpenMP threads unsynced reads give zeros
     def f(i):
         return O.forces.f(i, True)
     moving = sum(f(i)[0] for i in box.moving)
     fixed = sum(f(i)[0] for i in box.fixed)
-    return moving, fixed, f(box.plate)[0]
+    anchors = sum(f(i)[0] for i in box.anchors)
+    return moving, fixed, f(box.plate)[0], anchors
 
 
 def boundary_stresses(box: ShearBox):
@@ -226,7 +232,7 @@ def save_scene(box: ShearBox, path):
     O.save(path)
     with open(path + ".json", "w") as fh:
         json.dump(dict(geometry=asdict(box.geometry), lower=box.lower, upper=box.upper, plate=box.plate,
-                       moving_half=box.moving_half, class_layout=class_layout()), fh, indent=1)
+                       moving_half=box.moving_half, anchors=box.anchors, class_layout=class_layout()), fh, indent=1)
 
 
 def load_scene(path):
@@ -253,6 +259,8 @@ def load_scene(path):
                            "yade-geogrid (a scene saved by another build whose classes differ cannot be read; "
                            "run that step again, e.g. in a new output directory)") from e
     d["geometry"] = BoxGeometry(**d["geometry"])
+    if "anchors" not in d:   # saved before the box kept them: the bodies held horizontally only
+        d["anchors"] = [b.id for b in O.bodies if b is not None and set(b.state.blockedDOFs) == {"x", "y"}]
     return ShearBox(**d)
 
 

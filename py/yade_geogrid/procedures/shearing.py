@@ -37,7 +37,7 @@ def quasi_static_velocity(density_kg_m3, normal_stress_Pa, inertial_number=INERT
 RECORD_COLUMNS = [
     ("shear_displacement_mm", "horizontal displacement of the moving half, mm"),
     ("shear_strain", "eps_s = displacement / box length, -"),
-    ("shear_force_N", "horizontal force the sample exerts on the fixed half and the plate (the lab's load cell), N"),
+    ("shear_force_N", "horizontal force the sample exerts on the fixed half, the plate and the grid's anchors (the lab's load cell), N"),
     ("shear_stress_kPa", "shear force / nominal area L*W, kPa"),
     ("shear_stress_corrected_kPa", "shear force / corrected area W*(L - displacement), kPa"),
     ("normal_stress_kPa", "stress measured on the plate by the servo, kPa"),
@@ -48,6 +48,7 @@ RECORD_COLUMNS = [
     ("plate_force_N", "horizontal force the sample exerts on the plate (part of shear_force_N), N"),
     ("iteration", "DEM iteration, -"),
     ("time_s", "simulated time, s"),
+    ("anchor_force_N", "horizontal force the grid carries to its spheres secured to the fixed half (part of shear_force_N; 0 without a grid), N"),
 ]
 
 
@@ -60,8 +61,9 @@ class ShearRecorder:
     previous row (displacements and strains are the values at the row).
 
     The shear force is the horizontal reaction of the fixed half plus the plate, as a lab
-    load cell on the fixed half measures it; the force driving the moving half is recorded
-    beside it. (NewtonIntegrator's local damping opposes the velocity of every grain, so on
+    load cell on the fixed half measures it; a grid secured to the walls is held by the fixed
+    half, so its anchors' reaction (box.anchors) is part of it and recorded beside it too, as
+    is the force driving the moving half. (NewtonIntegrator's local damping opposes the velocity of every grain, so on
     grains carried by the moving half it acts as a drag: the drive force then exceeds what
     the sample carries by that drag, while the fixed-half reaction does not include it.)"""
     box: ShearBox
@@ -75,16 +77,29 @@ class ShearRecorder:
     next_m: float = 0.0
     last_m: float = -math.inf   # displacement of the last row written [m]
     rows: list = field(default_factory=list)
-    _sums: list = field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0, 0])
+    _sums: list = field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0, 0.0, 0])
     fresh: bool = True    # False: continue a record from a saved state() (start_x ... next_m given)
 
     def __post_init__(self):
         if not self.every_m > 0:
             raise ValueError(f"record interval = {self.every_m} m is invalid: expected > 0")
+        self._check_columns()
         if self.fresh:
             self.start()
         elif not all(math.isfinite(v) for v in (self.start_x, self.start_plate, self.height0_m)):
             raise ValueError("a continued ShearRecorder needs start_x, start_plate and height0_m from state()")
+
+    def _check_columns(self):
+        """A record to append to must have this recorder's columns (one written by another
+        version of the package cannot be continued: its rows would not line up)."""
+        if not os.path.exists(self.path) or os.path.getsize(self.path) == 0:
+            return
+        with open(self.path) as fh:
+            names = next((ln for ln in fh if not ln.startswith("#")), "").strip().split(",")
+        if names != [n for n, _ in RECORD_COLUMNS]:
+            raise ValueError(f"{self.path} has the columns {','.join(names)}: expected "
+                             f"{','.join(n for n, _ in RECORD_COLUMNS)} to append to it (a record written by "
+                             "another version of yade-geogrid; shear in a new output directory)")
 
     def state(self):
         """What a continued recorder needs (ShearRecorder(..., fresh=False, **state()))."""
@@ -109,29 +124,30 @@ class ShearRecorder:
     def running_stress_ratio(self):
         """tau / sigma_n [-] averaged over the calls since the last row (what the next row
         will hold so far); the last row's value if there has been no call since."""
-        if self._sums[4] == 0:
+        if self._sums[5] == 0:
             return self.rows[-1]["stress_ratio"] if self.rows else float("nan")
-        return self._stress_ratio(self._sums[1] / self._sums[4])
+        return self._stress_ratio(self._sums[1] / self._sums[5])
 
     def _stress_ratio(self, shear_force_N):
         """Nominal shear stress over the target normal stress [-] for a mean shear force [N]."""
         return shear_force_N / self.box.geometry.area_m2 / self.target_stress_Pa
 
     def __call__(self, force=False):
-        fm, ff, fp = horizontal_forces(self.box)
+        fm, ff, fp, fa = horizontal_forces(self.box)
         sums = self._sums
         sums[0] += -fm
-        sums[1] += ff + fp
+        sums[1] += ff + fp + fa
         sums[2] += fp
         sums[3] += self.servo.measuredStress
-        sums[4] += 1
+        sums[4] += fa
+        sums[5] += 1
         dh = self.displacement_m()
         if not force and dh < self.next_m - 1e-12:
             return None
         g = self.box.geometry
-        k = sums[4]
-        drive, shear, plate, sigma = sums[0] / k, sums[1] / k, sums[2] / k, sums[3] / k
-        self._sums = [0.0, 0.0, 0.0, 0.0, 0]
+        k = sums[5]
+        drive, shear, plate, sigma, anchors = (v / k for v in sums[:5])
+        self._sums = [0.0] * 5 + [0]
         dplate = self.servo.displacement - self.start_plate
         row = dict(shear_displacement_mm=dh * 1e3, shear_strain=dh / g.length_m, shear_force_N=shear,
                    shear_stress_kPa=shear / g.area_m2 / 1e3,
@@ -139,7 +155,8 @@ class ShearRecorder:
                    normal_stress_kPa=sigma / 1e3,
                    stress_ratio=self._stress_ratio(shear),
                    plate_displacement_mm=dplate * 1e3, normal_strain=dplate / self.height0_m,
-                   moving_half_force_N=drive, plate_force_N=plate, iteration=O.iter, time_s=O.time)
+                   moving_half_force_N=drive, plate_force_N=plate, iteration=O.iter, time_s=O.time,
+                   anchor_force_N=anchors)
         with open(self.path, "a", newline="") as fh:
             csv.writer(fh, lineterminator="\n").writerow(f"{row[n]:.9g}" for n, _ in RECORD_COLUMNS)
             fh.flush()
