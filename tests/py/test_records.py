@@ -59,6 +59,36 @@ def test_read_csv_skips_comment_lines(tmp_path):
 TENSILE_EXAMPLES = os.path.join(HERE, "..", "..", "examples", "results", "tensile")
 
 
+def _old_record(folder, n_grid_spheres, shear_damping=0.0):
+    """A results.csv without anchor_force_N (before the shear force counted it): shear force
+    100 N and a drive of 150 N on 0.09 m^2 at 1 kPa (tau/sigma_n 1.111 as recorded)."""
+    os.makedirs(folder)
+    cols = ["shear_displacement_mm", "shear_strain", "shear_force_N", "shear_stress_kPa", "shear_stress_corrected_kPa",
+            "stress_ratio", "normal_strain", "moving_half_force_N"]
+    with open(os.path.join(folder, "results.csv"), "w") as fh:
+        fh.write("# comment\n" + ",".join(cols) + "\n")
+        for mm in range(3):
+            fh.write(f"{mm},{mm / 300},100,{100 / 0.09 / 1e3},{100 / (0.3 * (0.3 - mm / 1e3)) / 1e3},{100 / 90},0,150\n")
+    with open(os.path.join(folder, "summary.json"), "w") as fh:
+        json.dump(dict(n_grid_spheres=n_grid_spheres, shear_damping=shear_damping), fh)
+    return os.path.join(folder, "results.csv")
+
+
+def test_a_grid_record_without_its_anchors_takes_the_drive_as_its_shear_force(tmp_path):
+    rows = records.read_shear_record(_old_record(str(tmp_path / "BG1_s1"), 500))
+    for mm, r in enumerate(rows):
+        assert r["shear_force_N"] == 150 and r["anchor_force_N"] == 50 and r["anchors_from_balance"] == 1
+        assert r["stress_ratio"] == pytest.approx(150 / 90, rel=1e-12)
+        assert r["shear_stress_kPa"] == pytest.approx(150 / 0.09 / 1e3, rel=1e-12)
+        assert r["shear_stress_corrected_kPa"] == pytest.approx(150 / (0.3 * (0.3 - mm / 1e3)) / 1e3, rel=1e-12)
+    # an unreinforced record is read as written
+    rows = records.read_shear_record(_old_record(str(tmp_path / "none_s1"), 0))
+    assert all(r["shear_force_N"] == 100 and "anchor_force_N" not in r for r in rows)
+    # a damped shear's drive holds the damping's drag as well: refused
+    with pytest.raises(ValueError, match="damping 0.2: expected 0"):
+        records.read_shear_record(_old_record(str(tmp_path / "BG2_s1"), 500, shear_damping=0.2))
+
+
 @pytest.mark.parametrize("grid", ["BG1", "BG2", "TG3"])
 def test_the_committed_tensile_summaries_are_the_figures_of_their_records(grid):
     # A summary's figures are read off its record with the one definition of records: the

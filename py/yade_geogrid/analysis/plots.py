@@ -5,7 +5,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .records import read_csv  # noqa: E402
+from .records import read_shear_record  # noqa: E402
 
 
 def _save(fig, out_png, title="", dpi=120, ax=None):
@@ -34,7 +34,7 @@ def shear_curves(records, out_png, title=""):
     Figs. 7-8 layout). `records`: list of (csv_path, label)."""
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
     for path, label in records:
-        rows = read_csv(path)
+        rows = read_shear_record(path)
         es = [r["shear_strain"] * 100 for r in rows]
         a.plot(es, [r["stress_ratio"] for r in rows], marker="o", ms=3, label=label)
         b.plot(es, [r["normal_strain"] * 100 for r in rows], marker="o", ms=3, label=label)
@@ -49,7 +49,7 @@ def shear_bands(groups, out_png, title=""):
     group's records reach."""
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
     for k, (label, paths) in enumerate(groups):
-        recs = [read_csv(p) for p in paths]
+        recs = [read_shear_record(p) for p in paths]
         end = min(r[-1]["shear_strain"] for r in recs)
         es = np.linspace(0.0, end, max(2, len(recs[0])))
         for ax, key, scale in ((a, "stress_ratio", 1.0), (b, "normal_strain", 100.0)):

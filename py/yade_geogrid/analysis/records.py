@@ -2,6 +2,8 @@
 summary, the campaign's report and the quasi-static protocol all take their figures from here.
 
 - read_csv: rows of a record (results.csv, fabric.csv: comment lines skipped) as dicts of floats;
+- read_shear_record: a results.csv's rows, a grid test's written before the shear force
+  counted the grid's anchors given them from the box's momentum balance;
 - shear_figures: of a results.csv's rows, the peak tau/sigma_n and eps_s at it, the mean
   tau/sigma_n over eps_s = 2-10 % (the 1-mm rows in that window) and eps_n at eps_s = 10 %
   (interpolated between the rows; a record that stops short gives its last value, flagged);
@@ -37,6 +39,41 @@ def read_csv(path):
     with open(path) as fh:
         lines = [ln for ln in fh if not ln.startswith("#")]
     return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(lines)]
+
+
+def read_shear_record(path):
+    """The rows of a results.csv (read_csv). A grid test's record without the anchor_force_N
+    column (written before the shear force counted the force the grid carries to its secured
+    spheres) has it restored from the momentum balance of sample and grid: the moving half's
+    drive = fixed half + plate + anchors + the sample's rate of change of momentum, which
+    the record's means over each row leave small (a record that has the column balances to
+    within 1 % in tests/py/test_campaign.py) - so the row's shear force becomes the drive,
+    its stresses and stress ratio with it, and the row is marked anchors_from_balance = 1.
+    Only where the shear damping was 0 (the run's summary.json): local damping on the grains
+    would be a drag in the drive. A grid test is one whose summary.json counts grid spheres."""
+    rows = read_csv(path)
+    if not rows or "anchor_force_N" in rows[0]:
+        return rows
+    summary = os.path.join(os.path.dirname(path), "summary.json")
+    if not os.path.exists(summary):
+        return rows
+    import json
+    with open(summary) as fh:
+        s = json.load(fh)
+    if not s.get("n_grid_spheres"):
+        return rows
+    if s.get("shear_damping", 0.0) != 0.0:
+        raise ValueError(f"{path}: a grid test's record without anchor_force_N, sheared with damping "
+                         f"{s['shear_damping']}: expected 0 to restore the anchors' force from the balance")
+    for r in rows:
+        drive, shear = r["moving_half_force_N"], r["shear_force_N"]
+        if shear != 0.0:
+            for k in ("shear_stress_kPa", "shear_stress_corrected_kPa", "stress_ratio"):
+                r[k] *= drive / shear
+        r["anchor_force_N"] = drive - shear
+        r["shear_force_N"] = drive
+        r["anchors_from_balance"] = 1.0
+    return rows
 
 
 def shear_figures(rows, upto=EPS_N_AT):

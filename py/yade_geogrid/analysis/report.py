@@ -20,8 +20,10 @@ from .run_folder import RunFolder
 
 def case_figures(path):
     """records.shear_figures of one results.csv (eps_n at eps_s = 10 %, or at the end when the
-    record is shorter: then reached_10pct is false)."""
-    return records.shear_figures(records.read_csv(path))
+    record is shorter: then reached_10pct is false), and anchors_from_balance: whether the
+    record's shear force is the drive of the moving half (records.read_shear_record)."""
+    rows = records.read_shear_record(path)
+    return dict(records.shear_figures(rows), anchors_from_balance=any(r.get("anchors_from_balance") for r in rows))
 
 
 def fold_axis_deg(theta):
@@ -109,6 +111,7 @@ def report(out_dir, md_name="REPORT.md"):
             row[k] = float(v.mean())
             row[k + "_sd"] = float(v.std(ddof=1)) if len(v) > 1 else float("nan")
         row["all_reached_10pct"] = all(f["reached_10pct"] for f in figs)
+        row["anchors_from_balance"] = any(f["anchors_from_balance"] for f in figs)
         # the prepared sample's unit weight, from the summaries (None unless every seed has one)
         gammas = [prepared_unit_weight(d) for _, d in sorted(rs)]
         if gammas and all(g is not None for g in gammas):
@@ -174,6 +177,11 @@ def report(out_dir, md_name="REPORT.md"):
                      f"{pm(100 * r['normal_strain_at_10pct'], 100 * r['normal_strain_at_10pct_sd'], '.2f')} | "
                      f"{'yes' if r['all_reached_10pct'] else 'no'} | "
                      f"{'-' if r['unit_weight_kN_m3'] is None else pm(r['unit_weight_kN_m3'], r['unit_weight_kN_m3_sd'], '.2f')} |")
+    restored = [g for g, r in table.items() if r["anchors_from_balance"]]
+    if restored:
+        lines += ["", f"The records of {', '.join(restored)} were written before the shear force counted the force the "
+                  "grid carries to its spheres secured to the fixed half: their shear force is the force driving the "
+                  "moving half (the box's momentum balance, undamped shear; `records.read_shear_record`)."]
     found = findings.findings(table, [(g, p) for p, g in prof])
     if found:
         lines += ["", "## What the figures show", "",
