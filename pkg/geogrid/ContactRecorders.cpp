@@ -54,8 +54,7 @@ void ContactRecorder::checkParallelMode() const
 		                         + std::to_string(virtPeriod) + ": expected both 0 (the ranks must run the recorder at the same steps: "
 		                                                        "use iterPeriod)");
 #else
-	throw std::runtime_error(getClassName() + ".parallelMode is True, but this YADE is built without MPI: expected False, or a YADE built "
-	                                          "with its MPI feature (scripts/bootstrap --mpi)");
+	geogrid::rejectParallelModeWithoutMpi(getClassName());
 #endif
 }
 

@@ -80,8 +80,7 @@ Real NormalStressServo::overRanks(Real local)
 	MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_SUM, scene->getComm());
 	return static_cast<Real>(all);
 #else
-	throw std::runtime_error("NormalStressServo.parallelMode is True, but this YADE is built without MPI: expected False, or a YADE "
-	                         "built with its MPI feature (scripts/bootstrap --mpi)");
+	geogrid::rejectParallelModeWithoutMpi("NormalStressServo");
 #endif
 }
 

@@ -16,4 +16,12 @@ namespace geogrid {
 	throw std::invalid_argument(msg.str());
 }
 
+// A parallelMode switched on in a YADE built without MPI (YADE_MPI undefined): `who` is the
+// class whose attribute it is.
+[[noreturn]] inline void rejectParallelModeWithoutMpi(const std::string& who)
+{
+	throw std::runtime_error(who + ".parallelMode is True, but this YADE is built without MPI: expected False, or a YADE built "
+	                               "with its MPI feature (scripts/bootstrap --mpi)");
+}
+
 } // namespace geogrid
