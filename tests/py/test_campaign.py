@@ -9,7 +9,7 @@ from yade_geogrid.analysis import records, report
 from yade_geogrid.scene import masks
 from yade_geogrid.procedures import shearbox as sb, shearing
 from yade_geogrid.runs import campaign, direct_shear
-from yade_geogrid.analysis.run_folder import RunFolder
+from yade_geogrid.analysis.run_folder import PREPARED_FIELDS, RunFolder
 
 from test_subballast import SMALL, SMALL_BOX
 
@@ -99,6 +99,29 @@ def test_the_shear_force_counts_what_the_grid_carries_to_the_fixed_half(tiny_run
     grid = {b.id for b in O.bodies if b.groupMask & masks.GRID_MASK}
     assert box.anchors and set(box.anchors) <= grid
     assert all(O.bodies[i].state.blockedDOFs == "xy" for i in box.anchors)
+
+
+def test_a_stored_sample_of_another_box_is_refused(tiny_run, tmp_path):
+    """A sample store made by a version whose box differed (thinner walls) must not be sheared
+    as if it were this box's sample."""
+    import json
+    import shutil
+    from yade import O
+    out = tiny_run[1]
+    key = direct_shear.sample_key(CASE, SMALL)
+    store = tmp_path / "store" / key
+    store.mkdir(parents=True)
+    for f in ("prepared.yade.gz", "prepared.yade.gz.json"):
+        shutil.copy(os.path.join(out, f), store / f)
+    side = json.loads((store / "prepared.yade.gz.json").read_text())
+    side["geometry"]["wall_thickness_m"] = 0.01
+    (store / "prepared.yade.gz.json").write_text(json.dumps(side))
+    state = RunFolder(out).read_state()
+    (store / "prepared.json").write_text(json.dumps({k: getattr(state, k) for k in PREPARED_FIELDS}))
+    with pytest.raises(ValueError, match=r"prepared in another box: wall_thickness_m 0.01 \(expected 0.05\)"):
+        direct_shear.run_shear(CASE, str(tmp_path / "run"), preset=SMALL, geometry=SMALL_BOX, progress=False,
+                               samples_dir=str(tmp_path / "store"))
+    assert O.iter == 0
 
 
 def test_summary_micromechanics_at_the_snapshots(tiny_run):

@@ -316,15 +316,16 @@ def test_shear_record_sees_the_forces_with_two_threads(consolidated, tmp_path):
     assert all(r["shear_force_N"] != 0 and r["moving_half_force_N"] != 0 for r in rows[1:])
 
 
+@pytest.mark.parametrize("thickness", [0.01, sb.BoxGeometry().wall_thickness_m])
 @pytest.mark.parametrize("moving", ["lower", "upper"])
-def test_the_other_half_stays_closed_at_the_shear_plane_over_the_whole_travel(moving):
+def test_the_other_half_stays_closed_at_the_shear_plane_over_the_whole_travel(moving, thickness):
     # After the moving half has travelled 30 mm (the lab test) and 60 mm (the walls' travel
     # allowance), every point of the fixed half's footprint at the shear plane lies either
     # over the moving half's interior or on a face of one of its walls: no grain can leave
-    # the fixed half through the strip the moving half uncovers (30 mm is more than the
-    # walls' 10 mm thickness).
+    # the fixed half through the strip the moving half uncovers, whether the walls are thinner
+    # than the travel (10 mm) or not (the default).
     O.reset()
-    g = sb.BoxGeometry()
+    g = sb.BoxGeometry(wall_thickness_m=thickness)
     box = sb.build_box(g, moving=moving)
     half = g.shear_plane_z_m
     for d in (0.03, 0.2 * g.length_m):

@@ -5,7 +5,7 @@ import os
 
 import numpy as np
 import pytest
-from yade import O
+from yade import O, utils
 
 from yade_geogrid.geometry import clumps, gradation, packing
 from yade_geogrid.scene import materials
@@ -174,6 +174,38 @@ def test_bad_preset_is_refused():
         dataclasses.replace(sbl.preset("quick"), fill_solid_fraction=1.2)
     with pytest.raises(ValueError, match="shear_damping = 1.0"):
         dataclasses.replace(sbl.preset("quick"), shear_damping=1.0)
+
+
+def test_walls_thinner_than_a_grain_sphere_are_refused_before_any_step():
+    """A sphere pressed into a wall past its mid-plane is pushed out through the far face; 10 mm
+    walls lost a third of a quick sample's grains through the base. The small preset's
+    largest spheres are 6-7 mm in radius: 10 mm walls are refused, before any step."""
+    box = sb.build_box(dataclasses.replace(SMALL_BOX, wall_thickness_m=0.01))
+    with pytest.raises(ValueError, match="wall_thickness_m = 0.01 m is invalid for spheres of radius up to 0.00"):
+        preparation.build_sample(box, SMALL, seed=3, progress=False)
+    assert O.iter == 0
+
+
+def test_grains_outside_the_box_are_found_and_stop_a_preparation():
+    box = sb.build_box(SMALL_BOX)
+    mat = O.materials.append(materials.make_material(materials.SUBBALLAST))
+    L, H = SMALL_BOX.length_m, SMALL_BOX.height_m
+
+    def grain(x, z):
+        cid, _ = O.bodies.appendClumped([utils.sphere((x, 0.03, z), 0.003, material=mat),
+                                         utils.sphere((x + 0.002, 0.03, z), 0.003, material=mat)])
+        return cid
+    inside, below, upper_beyond, lower_beyond = grain(0.03, 0.01), grain(0.03, -0.02), grain(L + 0.01, 0.75 * H), grain(L + 0.01, 0.25 * H)
+    ids = [inside, below, upper_beyond, lower_beyond]
+    assert sb.grains_outside(box, ids) == [below, upper_beyond, lower_beyond]
+    # the moving (lower) half 15 mm along: a grain 10 mm beyond x = L lies in it, one in the upper half does not
+    for i in box.moving:
+        O.bodies[i].state.pos = O.bodies[i].state.pos + utils.Vector3(0.015, 0, 0)
+    assert sb.grains_outside(box, ids) == [below, upper_beyond]
+    run = stages.Preparation(box, SMALL, 1, progress=False)
+    run.sample = sbl.Sample("small", 1, ids, [0.01] * 4, ["a"] * 4, 8)
+    with pytest.raises(RuntimeError, match="compact: 2 of 4 grains have left the box .* expected none"):
+        preparation.check_contained(run, "compact")
 
 
 def test_interface_preset_grains_fit_the_grids_apertures():

@@ -101,6 +101,19 @@ def _resume(directory, run: Preparation):
     return reports
 
 
+def check_contained(run: Preparation, stage):
+    """RuntimeError when grains have left the box (shearbox.grains_outside) by the end of
+    `stage` (its name): a sample that lost grains is not the sample its figures describe."""
+    from yade import O
+    from . import shearbox as sb
+    out = sb.grains_outside(run.box, run.clump_ids)
+    if out:
+        x, y, z = O.bodies[out[0]].state.pos
+        raise RuntimeError(f"{stage}: {len(out)} of {len(run.clump_ids)} grains have left the box (e.g. #{out[0]} at "
+                           f"({x:.4g}, {y:.4g}, {z:.4g}) m): expected none; thicker walls (BoxGeometry.wall_thickness_m) "
+                           "or stiffer contacts (SamplePreset.prep_stiffness_factor) keep them in")
+
+
 def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop_after=None, grid=None,
                  checkpoint_dir=None):
     """Generate, compact and relax a sample in the box of the current scene, stage by stage
@@ -127,6 +140,7 @@ def build_sample(box, p: SamplePreset, seed=1, progress=True, library=None, stop
                 break
             continue
         reports[stage] = stage(run)
+        check_contained(run, stage.__name__)
         if checkpoint_dir and stage is not place_grains and stage is not STAGES[-1]:
             save_checkpoint(checkpoint_dir, run, reports, stage)
         if stage is stop_after:

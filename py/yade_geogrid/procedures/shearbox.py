@@ -27,7 +27,7 @@ class BoxGeometry:
     width_m: float = 0.300           # along y
     height_m: float = 0.200          # both halves together
     gap_m: float = 0.0               # opening between the two halves
-    wall_thickness_m: float = 0.010
+    wall_thickness_m: float = 0.050  # walls, base and plate; at least a sphere's diameter (check_walls_hold)
     headroom_m: float = 0.250        # upper walls extend this far above the sample height (room for a loose cloud)
     wall_stiffness_N_m: float = materials.WALL_STIFFNESS_N_M
     wall_friction: float = 0.0       # side walls; the paper does not state it: smooth walls
@@ -106,7 +106,7 @@ def build_box(geometry: BoxGeometry = BoxGeometry(), moving: str = "lower", plat
         # half moves by up to `travel`, its top (or bottom) face keeps covering the strip
         # 0 <= x <= displacement of the other half's footprint, which would otherwise open
         # onto the space behind the moving wall once the displacement exceeds the wall's
-        # thickness (10 mm): the fixed half's grains could pour out through it.
+        # thickness: the fixed half's grains could pour out through it.
         back = t + (travel if trailing_lip else 0.0)
         return [box((-back, -t, z0), (0, W + t, z1), wall),
                 box((L, -t, z0), (L + t, W + t, z1), wall),
@@ -168,6 +168,38 @@ def set_shear_velocity(box: ShearBox, velocity_m_s: float):
     """Move the moving half as one rigid body along +x at `velocity_m_s` (0 stops it)."""
     for i in box.moving:
         O.bodies[i].state.vel = (velocity_m_s, 0, 0)
+
+
+def check_walls_hold(box: ShearBox, radius_m: float):
+    """ValueError unless the walls are at least as thick as the diameter of the largest sphere
+    that may touch them (radius_m [m]). A sphere whose centre passes a box's mid-plane is
+    pushed out through the far face (Ig2_Box_Sphere_ScGeom takes the nearest face), so a
+    wall thinner than that lets a sphere pressed into it by a deep overlap - soft contacts
+    under a load - pass through: 10 mm walls lost a third of a quick sample's grains
+    through the base."""
+    t = box.geometry.wall_thickness_m
+    if not t >= 2 * radius_m:
+        raise ValueError(f"BoxGeometry.wall_thickness_m = {t} m is invalid for spheres of radius up to {radius_m:.4g} m: "
+                         f"expected at least their diameter, {2 * radius_m:.4g} m, so that no sphere can pass through a wall")
+
+
+def grains_outside(box: ShearBox, clump_ids):
+    """The grains (clump ids) whose centres lie outside the box's inner volume: 0 <= y <= W,
+    0 <= z <= the plate's lower face, and along x the half's own span (the moving half's
+    shifted by its displacement from the fixed half, read off their end walls)."""
+    g = box.geometry
+    def end_wall(half):   # the wall at x = L, alike in both halves (the lower's list starts with the base)
+        return O.bodies[half[2] if half is box.lower else half[1]]
+    shift = end_wall(box.moving).state.pos[0] - end_wall(box.fixed).state.pos[0]
+    top, half = box.plate_bottom_z(), g.height_m / 2
+    out = []
+    for i in clump_ids:
+        x, y, z = O.bodies[i].state.pos
+        moving = (z < half) == (box.moving_half == "lower")
+        x0 = shift if moving else 0.0
+        if not (x0 <= x <= x0 + g.length_m and 0 <= y <= g.width_m and 0 <= z <= top):
+            out.append(i)
+    return out
 
 
 def horizontal_forces(box: ShearBox):

@@ -90,6 +90,8 @@ def place_grains(run: Preparation) -> PlaceReport:
     slab = None if run.grid is None else run.grid.slab_m
     height = g.height_m - (0.0 if slab is None else slab[1] - slab[0])
     run.grains = draw_sample(p, g.length_m * g.width_m * height, run.shapes, run.rng)
+    from . import shearbox as sb
+    sb.check_walls_hold(run.box, max(gr.size_m * max(run.shapes[gr.shape].radii) for gr in run.grains))
     run.material = O.materials.append(materials.make_material(p.params.replace(friction=0.0), label="grains"))
     run.placements = place(run.grains, run.shapes, (0, 0, 0), (g.length_m, g.width_m, g.height_m), p.start_scale,
                            run.rng, slab=slab, progress=run.progress)

@@ -289,6 +289,19 @@ def sample_key(case: ShearCase, preset=None):
     return f"{p.name}_{case.grid}_s{case.seed}{mu}{kappa}{mass}"
 
 
+def _check_stored_box(run, key, geometry):
+    """ValueError when the store's sample `key` (copied into the run's folder) was prepared in
+    a box other than `geometry` (None: BoxGeometry())'s, e.g. by a version with thinner walls."""
+    import json
+    from ..procedures import shearbox as sb
+    with open(run.prepared_scene + ".json") as fh:
+        theirs = json.load(fh)["geometry"]
+    mine = asdict(geometry or sb.BoxGeometry())
+    if theirs != mine:
+        diff = ", ".join(f"{k} {theirs.get(k)} (expected {v})" for k, v in mine.items() if theirs.get(k) != v)
+        raise ValueError(f"the stored sample {key} was prepared in another box: {diff}; use another sample store")
+
+
 def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=True, stop_after_m=None, samples_dir=None):
     """Run (or resume) the test of `case` in out_dir (see the module doc). preset: a
     subballast.SamplePreset overriding case.preset (tests); geometry: a BoxGeometry.
@@ -318,6 +331,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
         store = SampleStore(samples_dir) if samples_dir else None
         prepared = store.get(key, run) if store else None
         if prepared is not None:
+            _check_stored_box(run, key, geometry)
             prepared["sample_from_store"] = store.folder(key)
             if progress:
                 print(f"prepared sample {key} taken from {samples_dir}", flush=True)
