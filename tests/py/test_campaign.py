@@ -83,19 +83,28 @@ def test_summary_keys_ranges_and_files(tiny_run):
 def test_the_shear_force_counts_what_the_grid_carries_to_the_fixed_half(tiny_run):
     """The grid's secured spheres are held by the fixed half: the force the grid carries to
     them is part of the fixed half's reaction, and with it the shear force balances the force
-    driving the moving half. What is left between the two is the sample's change of momentum
-    and the shear damping's drag on the grains, here under 1 % of the drive at every row from
-    1 mm on (the row at 0 mm is taken while the moving half starts); 2 % is the bound, and
-    the anchors' share is several times that, so that leaving it out fails."""
-    out = tiny_run[1]
-    rows = records.read_csv(os.path.join(out, "results.csv"))[1:]
-    assert len(rows) == 3
-    for r in rows:
-        drive, shear, anchors = r["moving_half_force_N"], r["shear_force_N"], r["anchor_force_N"]
-        assert shear == pytest.approx(drive, rel=0.02)
-        assert anchors > 0.05 * drive
-    box = sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
+    driving the moving half. What is left between the two is the rate of change of the
+    sample's momentum (the tiny run shears undamped). Over the first millimetre that is the
+    momentum the grains take up as the moving half sets them going: at most the whole
+    sample's mass times the shear velocity, over the row's duration (the lower layer's
+    alone would give 6.1 N against a residual of 4.5 N in one run). From then on the velocity
+    is steady and the residual was 0.3-0.4 % of the drive at the 2 and 3 mm rows; 2 % is the
+    bound there. The anchors carry over 5 % of the drive at every row (over half of it in that
+    run), so that leaving them out fails."""
     from yade import O
+    out = tiny_run[1]
+    rows = records.read_csv(os.path.join(out, "results.csv"))
+    box = sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
+    mass = sum(b.state.mass for b in O.bodies if b is not None and b.isClump)
+    assert len(rows) == 4
+    first = rows[1]
+    momentum_rate = mass * CASE.velocity_m_s / (first["time_s"] - rows[0]["time_s"])
+    assert 0 < first["moving_half_force_N"] - first["shear_force_N"] < momentum_rate
+    for r in rows[1:]:
+        drive, shear, anchors = r["moving_half_force_N"], r["shear_force_N"], r["anchor_force_N"]
+        if r is not first:
+            assert shear == pytest.approx(drive, rel=0.02)
+        assert anchors > 0.05 * drive
     grid = {b.id for b in O.bodies if b.groupMask & masks.GRID_MASK}
     assert box.anchors and set(box.anchors) <= grid
     assert all(O.bodies[i].state.blockedDOFs == "xy" for i in box.anchors)

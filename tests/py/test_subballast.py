@@ -195,16 +195,18 @@ def test_grains_outside_the_box_are_found_and_stop_a_preparation():
         cid, _ = O.bodies.appendClumped([utils.sphere((x, 0.03, z), 0.003, material=mat),
                                          utils.sphere((x + 0.002, 0.03, z), 0.003, material=mat)])
         return cid
-    inside, below, upper_beyond, lower_beyond = grain(0.03, 0.01), grain(0.03, -0.02), grain(L + 0.01, 0.75 * H), grain(L + 0.01, 0.25 * H)
-    ids = [inside, below, upper_beyond, lower_beyond]
+    # past a wall's mid-plane (25 mm into the 50 mm walls) a sphere is pushed out; short of it, back in
+    inside, pressed, below = grain(0.03, 0.01), grain(0.03, -0.02), grain(0.03, -0.03)
+    upper_beyond, lower_beyond = grain(L + 0.028, 0.75 * H), grain(L + 0.028, 0.25 * H)
+    ids = [inside, pressed, below, upper_beyond, lower_beyond]
     assert sb.grains_outside(box, ids) == [below, upper_beyond, lower_beyond]
-    # the moving (lower) half 15 mm along: a grain 10 mm beyond x = L lies in it, one in the upper half does not
+    # the moving (lower) half 15 mm along: 28 mm beyond x = L lies in its wall, short of the mid-plane
     for i in box.moving:
         O.bodies[i].state.pos = O.bodies[i].state.pos + utils.Vector3(0.015, 0, 0)
     assert sb.grains_outside(box, ids) == [below, upper_beyond]
     run = stages.Preparation(box, SMALL, 1, progress=False)
-    run.sample = sbl.Sample("small", 1, ids, [0.01] * 4, ["a"] * 4, 8)
-    with pytest.raises(RuntimeError, match="compact: 2 of 4 grains have left the box .* expected none"):
+    run.sample = sbl.Sample("small", 1, ids, [0.01] * 5, ["a"] * 5, 10)
+    with pytest.raises(RuntimeError, match="compact: 2 of 5 grains have left the box .* expected none"):
         preparation.check_contained(run, "compact")
 
 

@@ -102,15 +102,17 @@ def _resume(directory, run: Preparation):
 
 
 def check_contained(run: Preparation, stage):
-    """RuntimeError when grains have left the box (shearbox.grains_outside) by the end of
-    `stage` (its name): a sample that lost grains is not the sample its figures describe."""
+    """RuntimeError when grains have left the box or are caught in its walls
+    (shearbox.grains_outside) by the end of `stage` (its name): a sample that lost grains is
+    not the sample its figures describe."""
     from yade import O
     from . import shearbox as sb
     out = sb.grains_outside(run.box, run.clump_ids)
     if out:
         x, y, z = O.bodies[out[0]].state.pos
-        raise RuntimeError(f"{stage}: {len(out)} of {len(run.clump_ids)} grains have left the box (e.g. #{out[0]} at "
-                           f"({x:.4g}, {y:.4g}, {z:.4g}) m): expected none; thicker walls (BoxGeometry.wall_thickness_m) "
+        raise RuntimeError(f"{stage}: {len(out)} of {len(run.clump_ids)} grains have left the box or are caught in its walls "
+                           f"(a member sphere past a wall's mid-plane; e.g. grain #{out[0]} at ({x:.4g}, {y:.4g}, {z:.4g}) m): "
+                           "expected none; thicker walls (BoxGeometry.wall_thickness_m) "
                            "or stiffer contacts (SamplePreset.prep_stiffness_factor) keep them in")
 
 

@@ -184,21 +184,26 @@ def check_walls_hold(box: ShearBox, radius_m: float):
 
 
 def grains_outside(box: ShearBox, clump_ids):
-    """The grains (clump ids) whose centres lie outside the box's inner volume: 0 <= y <= W,
-    0 <= z <= the plate's lower face, and along x the half's own span (the moving half's
-    shifted by its displacement from the fixed half, read off their end walls)."""
+    """The grains (clump ids) with a member sphere whose centre lies beyond the mid-plane of a
+    wall, the base or the plate - more than half the wall's thickness outside the box's inner
+    volume (0 <= y <= W, 0 <= z <= the plate's lower face, along x the half's own span, the
+    moving half's shifted by its displacement): such a sphere is pushed out through the far
+    face (check_walls_hold), so the grain has left the box or is caught in a wall. A sphere
+    overlapping a wall less deeply than that is pushed back in."""
     g = box.geometry
+
     def end_wall(half):   # the wall at x = L, alike in both halves (the lower's list starts with the base)
         return O.bodies[half[2] if half is box.lower else half[1]]
     shift = end_wall(box.moving).state.pos[0] - end_wall(box.fixed).state.pos[0]
-    top, half = box.plate_bottom_z(), g.height_m / 2
+    top, half, m = box.plate_bottom_z(), g.height_m / 2, g.wall_thickness_m / 2
     out = []
     for i in clump_ids:
-        x, y, z = O.bodies[i].state.pos
-        moving = (z < half) == (box.moving_half == "lower")
-        x0 = shift if moving else 0.0
-        if not (x0 <= x <= x0 + g.length_m and 0 <= y <= g.width_m and 0 <= z <= top):
-            out.append(i)
+        for k in O.bodies[i].shape.members.keys():
+            x, y, z = O.bodies[k].state.pos
+            x0 = shift if (z < half) == (box.moving_half == "lower") else 0.0
+            if not (x0 - m <= x <= x0 + g.length_m + m and -m <= y <= g.width_m + m and -m <= z <= top + m):
+                out.append(i)
+                break
     return out
 
 
