@@ -46,8 +46,8 @@ def read_shear_record(path):
     column (written before the shear force counted the force the grid carries to its secured
     spheres) has it restored from the momentum balance of sample and grid: the moving half's
     drive = fixed half + plate + anchors + the sample's rate of change of momentum, which
-    the record's means over each row leave small (a record that has the column balances to
-    within 1 % in tests/py/test_campaign.py) - so the row's shear force becomes the drive,
+    the record's means over each row leave small once the moving half's velocity is steady
+    (within 2 % of the drive in tests/py/test_campaign.py) - so the row's shear force becomes the drive,
     its stresses and stress ratio with it, and the row is marked anchors_from_balance = 1.
     Only where the shear damping was 0 (the run's summary.json): local damping on the grains
     would be a drag in the drive. A grid test is one whose summary.json counts grid spheres."""

@@ -62,10 +62,11 @@ class ShearRecorder:
 
     The shear force is the horizontal reaction of the fixed half plus the plate, as a lab
     load cell on the fixed half measures it; a grid secured to the walls is held by the fixed
-    half, so its anchors' reaction (box.anchors) is part of it and recorded beside it too, as
-    is the force driving the moving half. (NewtonIntegrator's local damping opposes the velocity of every grain, so on
-    grains carried by the moving half it acts as a drag: the drive force then exceeds what
-    the sample carries by that drag, while the fixed-half reaction does not include it.)"""
+    half, so its anchors' reaction (box.anchors) is part of it, and recorded beside it too, as
+    is the force driving the moving half. (NewtonIntegrator's local damping opposes the
+    velocity of every grain, so on grains carried by the moving half it acts as a drag: the
+    drive force then exceeds what the sample carries by that drag, while the fixed-half
+    reaction does not include it.)"""
     box: ShearBox
     servo: object
     path: str
