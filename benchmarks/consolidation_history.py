@@ -6,7 +6,10 @@ clumps' |resultant| held by the 20 largest and their median height above the she
 the clumps' kinetic energy. Writes nothing in the run folder.
 
 Run:  scripts/yade -j1 -n -x benchmarks/consolidation_history.py RUN_DIR [STEPS]   (default 5000)
+      STEPPER=yade in the environment: YADE's GlobalStiffnessTimeStepper in place of the
+      package's ClumpStiffnessTimeStepper (shearbox.engines(clump_rotation_step=False))
 """
+import functools
 import os
 import shutil
 import sys
@@ -45,6 +48,10 @@ def main(run_dir, steps):
                   f"{np.median(z) * 1e3:.0f} mm from the shear plane, clumps' kinetic energy "
                   f"{subballast.kinetic_energy(clumps):.3g} J", flush=True)
     sb.consolidate = history
+    stepper = os.getenv("STEPPER", "clump")
+    if stepper not in ("yade", "clump"):
+        sys.exit(f"STEPPER={stepper} is invalid: expected 'yade' or 'clump'")
+    sb.engines = functools.partial(sb.engines, clump_rotation_step=stepper == "clump")
     ds.consolidate_prepared(tmp, state, case.normal_stress_Pa, ds.shear_preset(case), progress=True)
     shutil.rmtree(tmp)
 

@@ -8,8 +8,9 @@ Reads the run folder, writes nothing.
 Run:  scripts/yade -j1 -n -x benchmarks/consolidation_unbalanced.py RUN_DIR [STEPS] [TOP] [SAFETY]
       (STEPS default 20000, TOP default 12; SAFETY: the time-step safety factor of the shear
       box's engines, shearbox.engines(timestep_safety=...), default the package's 0.8;
-      STEPPER=clump in the environment: shearbox.engines(clump_rotation_step=True), the
-      stepper that also counts each clump's rotation about its centre)
+      STEPPER=yade in the environment: shearbox.engines(clump_rotation_step=False), YADE's
+      GlobalStiffnessTimeStepper; STEPPER=clump, the default: the package's
+      ClumpStiffnessTimeStepper, which also counts each clump's rotation about its centre)
 """
 import functools
 import os
@@ -33,10 +34,10 @@ def main(run_dir, steps, top, safety=None):
         if not 0 < safety <= 1:
             sys.exit(f"SAFETY {safety} is invalid: expected a time-step safety factor in (0, 1]")
         sb.engines = functools.partial(sb.engines, timestep_safety=safety)
-    if os.getenv("STEPPER", "yade") not in ("yade", "clump"):
-        sys.exit(f"STEPPER={os.getenv('STEPPER')} is invalid: expected 'yade' or 'clump'")
-    if os.getenv("STEPPER") == "clump":   # the package's ClumpStiffnessTimeStepper
-        sb.engines = functools.partial(sb.engines, clump_rotation_step=True)
+    stepper = os.getenv("STEPPER", "clump")
+    if stepper not in ("yade", "clump"):
+        sys.exit(f"STEPPER={stepper} is invalid: expected 'yade' or 'clump'")
+    sb.engines = functools.partial(sb.engines, clump_rotation_step=stepper == "clump")
 
     def limited(*a, **k):   # the run's consolidation, for at most `steps` steps
         k["max_steps"] = steps

@@ -76,7 +76,7 @@ def test_summary_keys_ranges_and_files(tiny_run):
     sb.load_scene(os.path.join(out, "checkpoint.yade.gz"))
     assert SMALL.shear_damping != SMALL.damping
     assert bonds.labelled("newton").damping == summary["shear_damping"] == SMALL.shear_damping
-    # consolidated and sheared with the clump stepper (the preparation with YADE's)
+    # consolidated and sheared with the clump stepper
     assert type(bonds.labelled("timestepper")).__name__ == summary["levers"]["time_stepper"] == "ClumpStiffnessTimeStepper"
 
 

@@ -208,6 +208,16 @@ def test_grains_outside_the_box_are_found_and_stop_a_preparation():
     run.sample = sbl.Sample("small", 1, ids, [0.01] * 5, ["a"] * 5, 10)
     with pytest.raises(RuntimeError, match="compact: 2 of 5 grains have left the box .* expected none"):
         preparation.check_contained(run, "compact")
+    # a grain whose rotation went non-finite: its members' positions are NaN, which is no escape
+    run.sample.clump_ids = [inside, pressed]
+    nan = float("nan")
+    O.bodies[inside].state.angVel = (nan, 0, 0)
+    for k in O.bodies[inside].shape.members.keys():
+        O.bodies[k].state.pos = (nan, nan, nan)
+    with pytest.raises(RuntimeError, match=f"relax: 1 grains have members at non-finite positions \\(e.g. grain #{inside},"):
+        preparation.check_contained(run, "relax")
+    with pytest.raises(RuntimeError, match=f"growth: 1 grains have a non-finite angular velocity \\(e.g. #{inside},"):
+        sbl.check_calm(run.clump_ids, "growth")
 
 
 def test_interface_preset_grains_fit_the_grids_apertures():

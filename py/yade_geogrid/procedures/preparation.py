@@ -5,6 +5,7 @@ a build_sample of the same preset, seed and grid given that directory goes on af
 last stage saved: a preparation interrupted loses at most one stage.
 """
 import json
+import math
 import os
 import time
 from dataclasses import asdict
@@ -108,6 +109,10 @@ def check_contained(run: Preparation, stage):
     from yade import O
     from . import shearbox as sb
     out = sb.grains_outside(run.box, run.clump_ids)
+    lost = [i for i in out if not all(math.isfinite(v) for k in O.bodies[i].shape.members.keys() for v in O.bodies[k].state.pos)]
+    if lost:
+        raise RuntimeError(f"{stage}: {len(lost)} grains have members at non-finite positions (e.g. grain #{lost[0]}, "
+                           f"orientation {O.bodies[lost[0]].state.ori}): the stage was unstable")
     if out:
         x, y, z = O.bodies[out[0]].state.pos
         raise RuntimeError(f"{stage}: {len(out)} of {len(run.clump_ids)} grains have left the box or are caught in its walls "

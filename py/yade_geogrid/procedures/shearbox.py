@@ -174,9 +174,9 @@ def check_walls_hold(box: ShearBox, radius_m: float):
     """ValueError unless the walls are at least as thick as the diameter of the largest sphere
     that may touch them (radius_m [m]). A sphere whose centre passes a box's mid-plane is
     pushed out through the far face (Ig2_Box_Sphere_ScGeom takes the nearest face), so a
-    wall thinner than that lets a sphere pressed into it by a deep overlap - soft contacts
-    under a load - pass through: 10 mm walls lost a third of a quick sample's grains
-    through the base."""
+    wall thinner than that lets a sphere pressed into it by a deep overlap (the preparation's
+    soft contacts under a load) pass through; one at least that thick holds it until the
+    overlap exceeds the sphere's own diameter."""
     t = box.geometry.wall_thickness_m
     if not t >= 2 * radius_m:
         raise ValueError(f"BoxGeometry.wall_thickness_m = {t} m is invalid for spheres of radius up to {radius_m:.4g} m: "
@@ -323,11 +323,13 @@ def sphere_sample(box: ShearBox, radius_m: float, rel_fuzz: float = 0.2, params=
 
 
 def engines(box: ShearBox, servo, damping=0.7, gravity=(0, 0, -materials.G), extra=(), timestep_safety=0.8,
-            clump_rotation_step=False):
-    """Engine list of a shear-box scene: the parallel-bond law stack, YADE's
-    GlobalStiffnessTimeStepper (which sees the bond and wall stiffnesses; with
-    clump_rotation_step, the package's ClumpStiffnessTimeStepper, which also bounds the step by
-    each clump's rotation about its own centre), the servo, then
+            clump_rotation_step=True):
+    """Engine list of a shear-box scene: the parallel-bond law stack, the package's
+    ClumpStiffnessTimeStepper (YADE's GlobalStiffnessTimeStepper, which sees the bond and wall
+    stiffnesses, with each clump's step also bounded by its rotation about its own centre;
+    clump_rotation_step=False: YADE's stepper itself, whose step for a clump's rotation is too
+    long: a small grain's rotation was seen to blow up to a non-finite value in a growth
+    stage, and a BG1 sample never to consolidate), the servo, then
     `extra` engines, then NewtonIntegrator with local damping `damping` (PFC3D's default 0.7;
     the reproduced paper does not state its value) and `gravity` [m/s^2]. With density
     scaling, switch gravity off: scaling the density scales the self-weight too. With contact

@@ -171,9 +171,16 @@ class Sample:
 
 
 def check_calm(ids, stage, max_speed_m_s=20.0):
-    """Raise if any body's speed is not finite or above max_speed_m_s: the stage blew up
-    (growth is brisk by design; grains of a few m/s are damped out in the next stages)."""
+    """Raise if any body's speed is not finite or above max_speed_m_s, or its angular velocity
+    is not finite: the stage blew up (growth is brisk by design; grains of a few m/s are
+    damped out in the next stages). A grain whose rotation alone has gone non-finite keeps a
+    finite position while its members' positions do not, and their bounds then upset the
+    collider's sorted lists, so that contacts are missed."""
     from yade import O
+    broken = [i for i in ids if not math.isfinite(O.bodies[i].state.angVel.norm())]
+    if broken:
+        raise RuntimeError(f"{stage}: {len(broken)} grains have a non-finite angular velocity (e.g. #{broken[0]}, "
+                           f"angular velocity {O.bodies[broken[0]].state.angVel}): the stage was unstable")
     fast = [i for i in ids if not math.isfinite(O.bodies[i].state.vel.norm()) or O.bodies[i].state.vel.norm() > max_speed_m_s]
     if fast:
         v = O.bodies[fast[0]].state.vel.norm()

@@ -165,12 +165,8 @@ def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True
     """Load out_dir's prepared sample (with `state`, its DIR/state.json) and consolidate it to
     normal_stress_Pa [Pa] under the servo, as a test does before it shears: the preset's
     damping, the preparation's grid mass scale, its grains' mass scaling (the TrueWeight
-    engine of the saved scene) and the bonded sheet's time step restored. From here on the
-    time step is ClumpStiffnessTimeStepper's (shearbox.engines(clump_rotation_step=True)): YADE's
-    GlobalStiffnessTimeStepper bounds a clump's rotation by its members' stiffness about their
-    own centres, and on the quick preset's grains that step is 1.26 x too long for the clumps'
-    rotation about theirs, which a BG1 sample was seen never to consolidate at
-    (benchmarks/results/consolidation/).
+    engine of the saved scene) and the bonded sheet's time step restored; the time step is
+    ClumpStiffnessTimeStepper's (shearbox.engines).
     Returns (box, servo)."""
     from yade import O
     from ..scene import bonds
@@ -180,7 +176,7 @@ def consolidate_prepared(out_dir, state, normal_stress_Pa, preset, progress=True
     servo = sb.normal_stress_servo(box, normal_stress_Pa)
     if preset.contact_damping_ratio or preset.contact_damping_ratio_shear:   # before the engines: the time step sees it
         levers.set_contact_damping("grains", preset.contact_damping_ratio, preset.contact_damping_ratio_shear)
-    O.engines = sb.engines(box, servo, damping=preset.damping, clump_rotation_step=True)
+    O.engines = sb.engines(box, servo, damping=preset.damping)
     if true_weight is not None:
         bonds.insert_before_integrator(true_weight)
     if state.grid_ids:   # the preparation's grid mass scale and weight, and the bonded sheet's time step
