@@ -21,7 +21,10 @@ from yade_geogrid.scene import bonds, materials
 from yade_geogrid.procedures import shearbox as sb, shearing
 
 TARGET = 20e3
-GEOM = sb.BoxGeometry(length_m=0.05, width_m=0.05, height_m=0.03, headroom_m=0.07)
+# 10 mm walls: what the servo's figures below were measured in (they hold the 5 mm spheres,
+# shearbox.check_walls_hold); the proportional servo's lag under the packing's creep after a
+# step of the target depends on the packing's path, which another wall thickness changes
+GEOM = sb.BoxGeometry(length_m=0.05, width_m=0.05, height_m=0.03, headroom_m=0.07, wall_thickness_m=0.01)
 PARAMS = materials.SUBBALLAST.replace(kn_N_m=1e7, ks_N_m=5e6, density_kg_m3=2350 * 100)
 
 
