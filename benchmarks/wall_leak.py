@@ -5,8 +5,9 @@ preset, unreinforced or with a grid, the seed given):
   scripts/yade -n -x benchmarks/wall_leak.py GRID SEED OUT_DIR [WALL_MM]
 
 GRID: none, BG1, BG2 or TG3; WALL_MM: the walls', base's and plate's thickness [mm] (default:
-BoxGeometry's). Prints RESULT with the stage the preparation stopped at when grains left the
-box (preparation.check_contained) or the prepared sample's figures, and the wall time."""
+BoxGeometry's). Prints RESULT with the error the preparation stopped at when grains left the
+box or went non-finite (preparation.check_contained, subballast.check_calm), or else the
+prepared sample's figures, and the wall time."""
 import json
 import os
 import sys
@@ -26,13 +27,13 @@ result = dict(grid=grid, seed=seed, wall_thickness_m=geometry.wall_thickness_m)
 try:
     prepared = direct_shear._prepare(case, out, direct_shear.preparation_preset(case), geometry, progress=True)
     s = prepared["sample"]
-    result.update(left_the_box=None, **{k: s.get(k) for k in (
+    result.update(stopped=None, **{k: s.get(k) for k in (
         "unit_weight_kN_per_m3", "porosity", "sample_height_m", "relaxed_plate_stress_kPa", "relaxed_base_stress_kPa",
         "unbalanced_force", "compaction_steps", "relax_steps")})
 except RuntimeError as e:
-    if "have left the box" not in str(e):
+    if "have left the box" not in str(e) and "non-finite" not in str(e):
         raise
-    result.update(left_the_box=str(e))
+    result.update(stopped=str(e))
 result["seconds"] = time.time() - t0
 print("RESULT " + json.dumps(result), flush=True)
 os._exit(0)
