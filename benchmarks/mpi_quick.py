@@ -23,6 +23,7 @@ here = os.path.dirname(os.path.abspath(sys.argv[0]))   # under `yade -x`, __file
 sys.path.insert(0, here)
 import throughput_case as tc  # noqa: E402
 from yade_geogrid.procedures import shearbox as sb, shearing, subballast  # noqa: E402
+from yade_geogrid.scene import bonds  # noqa: E402
 from yade_geogrid.runs.estimate import rss_bytes  # noqa: E402
 
 
@@ -53,9 +54,8 @@ def main(scene, warmup, steps):
                                           stress=servo.measuredStress, real=real, iter=O.iter)), flush=True)
         return
     servo.parallelMode = True
-    for e in O.engines:
-        if e.__class__.__name__ == "GlobalStiffnessTimeStepper":
-            e.parallelMode = True
+    for e in bonds.engines_of("GlobalStiffnessTimeStepper"):   # YADE's or the package's ClumpStiffnessTimeStepper
+        e.parallelMode = True
     workers = size - 1
     clumps = sorted((b for b in O.bodies if b.isClump), key=lambda b: b.state.pos[0])
     per = (len(clumps) + workers - 1) // workers
