@@ -1,5 +1,6 @@
 """The shear test end to end on a tiny reinforced sample, interrupted and resumed; the
 campaign's table and report."""
+import dataclasses
 import math
 import os
 
@@ -59,6 +60,7 @@ def test_summary_keys_ranges_and_files(tiny_run):
         shearing.inertial_number(0.2, d50, SMALL.params.density_kg_m3, 6.7e3, band_thickness_d50=summary["shear_band_m"] / d50),
         rel=1e-6)
     assert summary["seconds"] > 0
+    assert summary["geometry"] == dataclasses.asdict(SMALL_BOX)    # the box it ran in, for the report's settings check
     s = summary["sample"]
     assert s["grid_mass_scale"] >= 1 and s["timestep_after_release_s"] <= s["grains_timestep_s"] * (1 + 1e-9)
     assert s["relaxed_plate_stress_kPa"] == pytest.approx(SMALL.compaction_stress_Pa / 1e3, rel=0.02)

@@ -116,3 +116,25 @@ def test_principal_directions_are_averaged_as_axes(tmp_path):
     assert m["theta_r 0 %"] == pytest.approx((0.0, math.sqrt(2.0)), abs=1e-12)
     assert m["theta_r 5 %"] == pytest.approx((45.0, 0.0), abs=1e-12)
     assert r.fold_axis_deg(90.0) == -90.0 and r.fold_axis_deg(-91.0) == 89.0
+
+
+def test_runs_that_do_not_share_their_settings_are_named(tmp_path):
+    import yade_geogrid.analysis.report as r
+    case = dict(preset="quick", inertial_number=2e-3, stiffness_number=1e4, contact_damping_ratio=0.2,
+                mass_scaling=True, servo_integral_steps=25.0, velocity_m_s=None, distance_m=0.03)
+    new = dict(case=case, shear_damping=0.0, levers={"time_stepper": "ClumpStiffnessTimeStepper"},
+               geometry={"wall_thickness_m": 0.05})
+    old = dict(case=case, shear_damping=0.0, levers={})    # written before the stepper and the box were recorded
+    runs = {}
+    for name, seed, summary in (("none_6.7kPa", 1, old), ("none_6.7kPa", 2, new), ("BG1_6.7kPa", 1, new)):
+        d = tmp_path / f"{name}_s{seed}"
+        d.mkdir()
+        (d / "summary.json").write_text(json.dumps(summary))
+        runs.setdefault(name, []).append((seed, str(d)))
+    assert r.run_settings(old)["time_stepper"] == "GlobalStiffnessTimeStepper"
+    assert r.run_settings(old)["wall_thickness_m"] == "not recorded"
+    differ = r.settings_differences(runs)
+    assert set(differ) == {"time_stepper", "wall_thickness_m"}
+    assert differ["time_stepper"] == {"'GlobalStiffnessTimeStepper'": ["none_6.7kPa_s1"],
+                                      "'ClumpStiffnessTimeStepper'": ["none_6.7kPa_s2", "BG1_6.7kPa_s1"]}
+    assert r.settings_differences({"BG1_6.7kPa": runs["BG1_6.7kPa"]}) == {}

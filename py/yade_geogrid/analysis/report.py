@@ -70,6 +70,43 @@ def read_summary(run_dir):
         return json.load(fh)
 
 
+#: what a run's summary.json says of its settings: (name, where, default for a summary
+#: written before the key existed); a campaign's runs should all share them
+SETTINGS = (("preset", ("case", "preset"), None), ("inertial_number", ("case", "inertial_number"), None),
+            ("stiffness_number", ("case", "stiffness_number"), None),
+            ("contact_damping_ratio", ("case", "contact_damping_ratio"), None),
+            ("mass_scaling", ("case", "mass_scaling"), None), ("servo_integral_steps", ("case", "servo_integral_steps"), None),
+            ("velocity_m_s", ("case", "velocity_m_s"), None), ("distance_m", ("case", "distance_m"), None),
+            ("shear_damping", ("shear_damping",), None),
+            ("time_stepper", ("levers", "time_stepper"), "GlobalStiffnessTimeStepper"),
+            ("wall_thickness_m", ("geometry", "wall_thickness_m"), "not recorded"))
+
+
+def run_settings(summary):
+    """The SETTINGS of one run's summary as a dict (a key the summary lacks: its default)."""
+    out = {}
+    for name, path, default in SETTINGS:
+        v = summary
+        for k in path:
+            v = v.get(k) if isinstance(v, dict) else None
+        out[name] = default if v is None and default is not None else v
+    return out
+
+
+def settings_differences(runs):
+    """For runs {group: [(seed, dir)]}: {setting: {value: [run names]}} of the settings whose
+    values differ between the finished runs (empty when all share them)."""
+    seen = {}
+    for group, rs in runs.items():
+        for seed, d in rs:
+            sm = read_summary(d)
+            if sm is None:
+                continue
+            for k, v in run_settings(sm).items():
+                seen.setdefault(k, {}).setdefault(repr(v), []).append(f"{group}_s{seed}")
+    return {k: vals for k, vals in seen.items() if len(vals) > 1}
+
+
 def prepared_unit_weight(run_dir):
     """The unit weight [kN/m^3] of a run's prepared sample (its summary.json's), or None."""
     v = ((read_summary(run_dir) or {}).get("sample") or {}).get("unit_weight_kN_per_m3")
@@ -177,6 +214,11 @@ def report(out_dir, md_name="REPORT.md"):
                      f"{pm(100 * r['normal_strain_at_10pct'], 100 * r['normal_strain_at_10pct_sd'], '.2f')} | "
                      f"{'yes' if r['all_reached_10pct'] else 'no'} | "
                      f"{'-' if r['unit_weight_kN_m3'] is None else pm(r['unit_weight_kN_m3'], r['unit_weight_kN_m3_sd'], '.2f')} |")
+    differ = settings_differences(runs)
+    if differ:
+        lines += ["", "**These runs do not share their settings**, so their cases are not compared on equal terms: " +
+                  "; ".join(f"{k}: " + ", ".join(f"{v} ({len(names)} runs: {', '.join(sorted(names))})"
+                                                 for v, names in vals.items()) for k, vals in differ.items()) + "."]
     restored = [g for g, r in table.items() if r["anchors_from_balance"]]
     if restored:
         lines += ["", f"The records of {', '.join(restored)} were written before the shear force counted the force the "

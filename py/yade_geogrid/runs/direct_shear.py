@@ -401,7 +401,7 @@ def run_shear(case: ShearCase, out_dir, preset=None, geometry=None, progress=Tru
                    max_inertial_number=state.inertial_number, shear_velocity_m_s=v, shear_damping=p.shear_damping,
                    n_clumps=state.n_clumps, n_grid_spheres=state.n_grid_spheres,
                    n_spheres=state.n_spheres_grains + state.n_grid_spheres, shear_band_m=state.shear_band_m,
-                   levers=state.levers, **records.micromechanics_figures(run, state),
+                   levers=state.levers, geometry=asdict(box.geometry), **records.micromechanics_figures(run, state),
                    seconds=state.seconds + time.time() - t0, sample=state.sample)
     write_json(run.summary_json, summary, indent=1)   # atomic: the campaign takes a summary for a finished run
     label = f"{case.grid}, {case.normal_stress_Pa / 1e3:g} kPa, seed {case.seed}"
