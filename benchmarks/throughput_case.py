@@ -19,6 +19,7 @@ import types
 from yade import O
 
 from yade_geogrid.runs.estimate import rss_bytes
+from yade_geogrid.scene import bonds
 from yade_geogrid.analysis.run_folder import RunFolder
 
 
@@ -223,6 +224,7 @@ def yade_stack():
     O.engines = eng
     replace_collider("InsertionSortCollider")
     yade_verlet_dist()
+    bonds.replace_integrator("NewtonIntegrator")
 
 
 def hexa_scene(radius_m):
@@ -318,6 +320,14 @@ def main(case, args):
         sys.exit(f"throughput_case.py: case {case!r} is unknown: expected yade-clump-triax, yade-dem2020-drum, "
                  "consolidate, shear-quick or hexa")
 
+    # the integrator: YADE's in YADE's stack, the package's in the package's (a scene saved by an
+    # older build holds YADE's); "integrator": "yade" or "package" sets it for any case
+    integrator = args.get("integrator", "package" if args.get("stack") == "package" else None)
+    if integrator is not None:
+        if integrator not in ("yade", "package"):
+            sys.exit(f"throughput_case.py: integrator {integrator!r} is unknown: expected yade or package")
+        bonds.replace_integrator("NewtonIntegrator" if integrator == "yade" else "ClumpNewtonIntegrator")
+    info["integrator"] = type(bonds.engines_of("NewtonIntegrator")[0]).__name__
     n_spheres = sum(1 for b in O.bodies if b.shape is not None and b.shape.__class__.__name__ == "Sphere")
     build_s = time.time() - t_build
     warmup, steps, blocks = int(args.get("warmup", 100)), int(args["steps"]), int(args.get("blocks", 3))
@@ -331,7 +341,6 @@ def main(case, args):
         sys.path.insert(0, here)
         from omp_probe import Probe
         probe = Probe()
-    from yade_geogrid.scene import bonds
     newton = bonds.engines_of("NewtonIntegrator")[0]
     deltas0 = {d[0]: d[1] for d in newton.timingDeltas.data}
     perf = PerfProfile() if args.get("perf") else None

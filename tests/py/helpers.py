@@ -1,7 +1,9 @@
 """Small scene builders shared by the integration tests."""
 import math
 
+import numpy as np
 from yade import O, utils
+from yade_geogrid.procedures import shearbox as sb
 from yade_geogrid.scene import bonds, materials
 
 
@@ -55,3 +57,55 @@ def rotate_rigidly(ids, axis, angle, steps, center=(0, 0, 0)):
     bonds.insert_before_integrator(bonds.pyrunner(set_velocities, 1))
     O.run(steps + 1, True)
     O.engines = O.engines[:-2] + [O.engines[-1]]
+
+
+def clump_sample(n_side=5, n_layers=6, seed=3, settle_steps=20000, integrator=None):
+    """Clumps of three overlapping spheres (2.5-3.5 mm) on a jittered lattice in a small
+    split box, thrown about at up to 0.3 m/s and settled for `settle_steps` steps under 10 g
+    with damping (the same in both runs, with this package's collider), then undamped, still
+    under 10 g, with the lower half moving at 0.1 m/s: a packed sample, sheared. `integrator`:
+    a NewtonIntegrator class to put in place of the engine list's (bonds.replace_integrator)."""
+    rng = np.random.default_rng(seed)
+    g = sb.BoxGeometry(length_m=0.06, width_m=0.06, height_m=0.04, headroom_m=0.05)
+    box = sb.build_box(g)
+    params = materials.SUBBALLAST.replace(kn_N_m=1e6, ks_N_m=5e5)
+    mat = O.materials.append(materials.make_material(params, label="grains"))
+    pitch = g.length_m / n_side
+    for i in range(n_side):
+        for j in range(n_side):
+            for k in range(n_layers):
+                c = np.array([(i + 0.5) * pitch, (j + 0.5) * pitch, 0.006 + k * pitch]) + rng.uniform(-1e-3, 1e-3, 3)
+                axis = rng.normal(size=3)
+                axis /= np.linalg.norm(axis)
+                other = np.cross(axis, rng.normal(size=3))
+                other /= np.linalg.norm(other)
+                r = rng.uniform(2.5e-3, 3.5e-3, 3)
+                centres = [c, c + 0.8 * (r[0] + r[1]) / 2 * axis, c + 0.8 * (r[0] + r[2]) / 2 * other]
+                cid, _ = O.bodies.appendClumped([utils.sphere(tuple(x), float(rr), material=mat)
+                                                 for x, rr in zip(centres, r)])
+                O.bodies[cid].state.vel = tuple(rng.uniform(-0.3, 0.3, 3))
+    O.engines = bonds.engines(damping=0.7, gravity=(0, 0, -98.1))
+    if integrator is not None:
+        bonds.replace_integrator(integrator)
+    O.dt = 5e-6   # about 0.3 x the critical step of the lightest sphere on kn = 1e6 N/m
+    O.run(settle_steps, True)
+    bonds.labelled("newton").damping = 0.0   # (10 g kept: at 1 g the pile, pressed for 10 g, would spring apart)
+    sb.set_shear_velocity(box, 0.1)
+
+
+def loaded_grid(n=16, r=1e-3):
+    """A 16 x 16 square sheet of bonded spheres (geogrid material, Table 2), its edge spheres
+    held, a 6 mm ball thrown at 0.3 m/s onto its middle from 1 mm above, under gravity."""
+    mat = O.materials.append(materials.make_material(materials.GEOGRID))
+    for i in range(n):
+        for j in range(n):
+            b = O.bodies.append(utils.sphere((2 * r * i, 2 * r * j, 0), r, material=mat))
+            if i in (0, n - 1) or j in (0, n - 1):
+                O.bodies[b].state.blockedDOFs = "xyzXYZ"
+    grains = O.materials.append(materials.make_material(materials.SUBBALLAST.replace(kn_N_m=1e6, ks_N_m=5e5)))
+    mid = r * (n - 1)
+    ball = O.bodies.append(utils.sphere((mid, mid, r + 1e-3 + 3e-3), 3e-3, material=grains))
+    O.engines = bonds.engines(damping=0.0, gravity=(0, 0, -9.81))
+    bonds.bond_all()
+    O.bodies[ball].state.vel = (0, 0, -0.3)
+    O.dt = 1e-6   # about 0.1 x the critical step of a grid sphere on its bonds

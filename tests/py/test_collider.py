@@ -17,8 +17,8 @@ from yade import O, utils
 from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, InsertionSortCollider, InteractionLoop,
                           VerletInsertionSortCollider)
 
+from helpers import clump_sample, loaded_grid
 from yade_geogrid.scene import bonds, materials
-from yade_geogrid.procedures import shearbox as sb
 
 
 def swap_collider(cls, **attrs):
@@ -68,55 +68,6 @@ def run_both(build, steps, every, **collider_attrs):
         assert ra == rb, f"contact forces differ at step {(k + 1) * every}"
         assert sa[1] == sb_[1], f"body states differ at step {(k + 1) * every}"
     return counts, last, b
-
-
-def clump_sample(n_side=5, n_layers=6, seed=3, settle_steps=20000):
-    """Clumps of three overlapping spheres (2.5-3.5 mm) on a jittered lattice in a small
-    split box, thrown about at up to 0.3 m/s and settled for `settle_steps` steps under 10 g
-    with damping (the same in both runs, with this package's collider), then undamped, still
-    under 10 g, with the lower half moving at 0.1 m/s: a packed sample, sheared."""
-    rng = np.random.default_rng(seed)
-    g = sb.BoxGeometry(length_m=0.06, width_m=0.06, height_m=0.04, headroom_m=0.05)
-    box = sb.build_box(g)
-    params = materials.SUBBALLAST.replace(kn_N_m=1e6, ks_N_m=5e5)
-    mat = O.materials.append(materials.make_material(params, label="grains"))
-    pitch = g.length_m / n_side
-    for i in range(n_side):
-        for j in range(n_side):
-            for k in range(n_layers):
-                c = np.array([(i + 0.5) * pitch, (j + 0.5) * pitch, 0.006 + k * pitch]) + rng.uniform(-1e-3, 1e-3, 3)
-                axis = rng.normal(size=3)
-                axis /= np.linalg.norm(axis)
-                other = np.cross(axis, rng.normal(size=3))
-                other /= np.linalg.norm(other)
-                r = rng.uniform(2.5e-3, 3.5e-3, 3)
-                centres = [c, c + 0.8 * (r[0] + r[1]) / 2 * axis, c + 0.8 * (r[0] + r[2]) / 2 * other]
-                cid, _ = O.bodies.appendClumped([utils.sphere(tuple(x), float(rr), material=mat)
-                                                 for x, rr in zip(centres, r)])
-                O.bodies[cid].state.vel = tuple(rng.uniform(-0.3, 0.3, 3))
-    O.engines = bonds.engines(damping=0.7, gravity=(0, 0, -98.1))
-    O.dt = 5e-6   # about 0.3 x the critical step of the lightest sphere on kn = 1e6 N/m
-    O.run(settle_steps, True)
-    bonds.labelled("newton").damping = 0.0   # (10 g kept: at 1 g the pile, pressed for 10 g, would spring apart)
-    sb.set_shear_velocity(box, 0.1)
-
-
-def loaded_grid(n=16, r=1e-3):
-    """A 16 x 16 square sheet of bonded spheres (geogrid material, Table 2), its edge spheres
-    held, a 6 mm ball thrown at 0.3 m/s onto its middle from 1 mm above, under gravity."""
-    mat = O.materials.append(materials.make_material(materials.GEOGRID))
-    for i in range(n):
-        for j in range(n):
-            b = O.bodies.append(utils.sphere((2 * r * i, 2 * r * j, 0), r, material=mat))
-            if i in (0, n - 1) or j in (0, n - 1):
-                O.bodies[b].state.blockedDOFs = "xyzXYZ"
-    grains = O.materials.append(materials.make_material(materials.SUBBALLAST.replace(kn_N_m=1e6, ks_N_m=5e5)))
-    mid = r * (n - 1)
-    ball = O.bodies.append(utils.sphere((mid, mid, r + 1e-3 + 3e-3), 3e-3, material=grains))
-    O.engines = bonds.engines(damping=0.0, gravity=(0, 0, -9.81))
-    bonds.bond_all()
-    O.bodies[ball].state.vel = (0, 0, -0.3)
-    O.dt = 1e-6   # about 0.1 x the critical step of a grid sphere on its bonds
 
 
 def test_clump_sample_identical_to_yade_collider_over_10000_steps():

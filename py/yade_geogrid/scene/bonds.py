@@ -3,8 +3,8 @@ from yade import O
 from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, ForceResetter, Ig2_Box_Sphere_ScGeom,
                           Ig2_Sphere_Sphere_ScGeomNoIncrement, InteractionLoop,
                           Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys,
-                          Law2_ScGeom6D_ParallelBondPhys_ParallelBond, NewtonIntegrator, PyRunner,
-                          VerletInsertionSortCollider)
+                          ClumpNewtonIntegrator, Law2_ScGeom6D_ParallelBondPhys_ParallelBond,
+                          NewtonIntegrator, PyRunner, VerletInsertionSortCollider)
 
 
 def engines(damping=0.0, gravity=(0, 0, 0), extra=()):
@@ -22,7 +22,10 @@ def engines(damping=0.0, gravity=(0, 0, 0), extra=()):
     the interaction loop to visit). In a scene of one's own, use it wherever
     InsertionSortCollider would go, with the same arguments. The sphere-sphere geometry is
     Ig2_Sphere_Sphere_ScGeomNoIncrement: YADE's Ig2_Sphere_Sphere_ScGeom without the shear
-    increment the parallel-bond law does not read.
+    increment the parallel-bond law does not read. The integrator is ClumpNewtonIntegrator,
+    labelled ``newton``: YADE's NewtonIntegrator (the same motion to the last bit, the same
+    attributes) over a flat list of the bodies it moves and of each clump's members; in a
+    scene of one's own, use it wherever NewtonIntegrator would go.
     """
     return [
         ForceResetter(),
@@ -32,7 +35,7 @@ def engines(damping=0.0, gravity=(0, 0, 0), extra=()):
             [Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys(label="ip2pb")],
             [Law2_ScGeom6D_ParallelBondPhys_ParallelBond(label="law2pb")]),
         *extra,
-        NewtonIntegrator(damping=damping, gravity=gravity, label="newton"),
+        ClumpNewtonIntegrator(damping=damping, gravity=gravity, label="newton"),
     ]
 
 
@@ -66,6 +69,33 @@ def insert_before_integrator(engine):
         raise ValueError("O.engines does not end with a NewtonIntegrator: insert the engine where it belongs by hand")
     O.engines = O.engines[:-1] + [engine, O.engines[-1]]
     return engine
+
+
+_INTEGRATOR_ATTRS = ("damping", "gravity", "exactAsphericalRot", "rotAlgorithm", "normalizeEvery", "niterOmelyan1998",
+                     "warnNoForceReset", "kinSplit", "dampGravity", "mask", "label", "dead")
+
+
+def replace_integrator(kind=ClumpNewtonIntegrator):
+    """Put a new integrator of class `kind` (this package's ClumpNewtonIntegrator, or YADE's
+    NewtonIntegrator; a class or its name) in place of the scene's NewtonIntegrator (of
+    either class), with the same attributes, and point the scene's colliders at it: a
+    collider keeps the integrator it found at its first run, and would otherwise go on
+    reading the maximum displacement of one no longer stepping (never again, or at every
+    step). Returns the new integrator. Use it to give a scene of one's own the package's
+    integrator: ``bonds.replace_integrator()``."""
+    import yade.wrapper
+    cls = getattr(yade.wrapper, kind) if isinstance(kind, str) else kind
+    eng = list(O.engines)
+    found = [i for i, e in enumerate(eng) if isinstance(e, NewtonIntegrator)]
+    if len(found) != 1:
+        raise ValueError(f"O.engines holds {len(found)} NewtonIntegrators: expected exactly one to replace")
+    old = eng[found[0]]
+    eng[found[0]] = new = cls(**{a: getattr(old, a) for a in _INTEGRATOR_ATTRS})
+    O.engines = eng
+    for e in eng:
+        if isinstance(e, yade.wrapper.InsertionSortCollider):
+            e.newton = new
+    return new
 
 
 def count_bonds():

@@ -1,0 +1,64 @@
+// YADE's NewtonIntegrator over a flat list of the bodies it moves and of each clump's members,
+// in place of its pass over every body and its clumps' member maps (kernels/RigidMotion.hpp).
+#pragma once
+
+#include <core/Body.hpp>
+#include <pkg/dem/NewtonIntegrator.hpp>
+
+#include <vector>
+
+namespace yade {
+
+class Clump;
+
+class ClumpNewtonIntegrator : public NewtonIntegrator {
+public:
+	virtual ~ClumpNewtonIntegrator() = default;
+	void action() override;
+
+private:
+	struct Member {
+		Body*       body;
+		const Se3r* rel; // the member's place in its clump (Clump::members' entry)
+	};
+	struct Mover {
+		Body*  body;
+		Clump* clump;      // null for a standalone body
+		int    first = 0;  // its members: members[first, first + count)
+		int    count = 0;
+	};
+	std::vector<Mover>  movers;
+	std::vector<Member> members;
+	std::vector<Body*>  seen; // the container's bodies when the lists were made
+	static constexpr long prefetchAhead = 4; // movers (2 to 16 measured alike on the quick scene)
+	void                prefetchBodies(const Mover&) const;
+	void                prefetchStates(const Mover&) const;
+	bool                listsValid();
+	void                makeLists();
+	// why the flat pass cannot run this step (empty: it can)
+	std::string unsupported() const;
+
+public:
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS(ClumpNewtonIntegrator, NewtonIntegrator,
+		"YADE's :yref:`NewtonIntegrator` for scenes of many clumps: the same motion, to the last bit, at less cost. "
+		"NewtonIntegrator visits every body of the container, clump members included (only to skip them), gathers each "
+		"clump's forces and moves its members through the clump's member map and the body container. This engine keeps "
+		"a flat list of the bodies it moves (standalone bodies and clumps) and, for each clump, of its members, made "
+		"again whenever a body is inserted, erased or replaced or a clump's members change; each step then goes through "
+		"that list alone. Its arithmetic is NewtonIntegrator's, operation for operation: local damping, gravity "
+		"(:yref:`dampGravity<NewtonIntegrator.dampGravity>` either way), blocked DOFs, the delValle2023 rotation of "
+		"aspherical bodies, the members' motion and the collider's trigger (:yref:`maxVelocitySq<NewtonIntegrator.maxVelocitySq>`). "
+		"Steps it does not cover are left to NewtonIntegrator itself, so that it can stand wherever NewtonIntegrator stands: "
+		"a periodic cell, energy tracking, :yref:`mask<NewtonIntegrator.mask>`, density scaling, another "
+		":yref:`rotAlgorithm<NewtonIntegrator.rotAlgorithm>` or :yref:`exactAsphericalRot<NewtonIntegrator.exactAsphericalRot>` "
+		"off, and an MPI-distributed scene (:yref:`fastSteps<ClumpNewtonIntegrator.fastSteps>` counts the steps it took "
+		"itself).",
+		((long, fastSteps, 0, Attr::readonly, "Steps integrated by the flat list (the others by NewtonIntegrator's own pass) [-]."))
+		((long, listBuilds, 0, Attr::readonly, "How often the flat list was made (at the first step, then after each change of the bodies) [-]."))
+	);
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(ClumpNewtonIntegrator);
+
+} // namespace yade
