@@ -89,6 +89,34 @@ def test_micromechanics_table_from_the_summaries(built):
     assert "## Micromechanics" in text and "| none_6.7kPa | - | - |" in text
 
 
+def test_the_report_gives_each_runs_wall_time_from_its_summary(built):
+    runs, _, _ = built
+    text = open(os.path.join(runs, "REPORT.md")).read()
+    assert "## Runs" in text
+    for name in ("TG3_6.7kPa_s2", "none_6.7kPa_s1", "none_6.7kPa_s3"):
+        with open(os.path.join(runs, name, "summary.json")) as fh:
+            s = json.load(fh)
+        group, seed = name.rsplit("_s", 1)
+        # the fixture's runs have no state.json (the split is not known), and their summaries
+        # were written before the time stepper was recorded: they ran under YADE's
+        row = (f"| {group} | {seed} | {s['n_spheres']} | {s['sample']['seconds']:.0f} | {s['seconds']:.0f} (run total) | "
+               "GlobalStiffnessTimeStepper |")
+        assert row in text, row
+
+
+def test_a_runs_test_time_leaves_out_the_preparation_it_paid_for(tmp_path):
+    import yade_geogrid.analysis.report as rep
+    for name, stored in (("none_6.7kPa_s1", None), ("none_45kPa_s1", "/samples/quick_none_s1")):
+        d = tmp_path / name
+        d.mkdir()
+        (d / "summary.json").write_text(json.dumps({"seconds": 700.0, "n_spheres": 10, "sample": {"seconds": 150.0}}))
+        (d / "state.json").write_text(json.dumps({"sample_from_store": stored}))
+    rows = rep.runs_table({"none_6.7kPa": [(1, str(tmp_path / "none_6.7kPa_s1"))],
+                           "none_45kPa": [(1, str(tmp_path / "none_45kPa_s1"))]})
+    assert rows == ["| none_6.7kPa | 1 | 10 | 150 | 550 | GlobalStiffnessTimeStepper |",
+                    "| none_45kPa | 1 | 10 | 150 (store) | 700 | GlobalStiffnessTimeStepper |"]
+
+
 def test_the_report_states_what_the_figures_show(built):
     # one TG3 seed against three unreinforced ones: rankings without a verdict, and one seed's
     # figures without a spread (no 'nan' anywhere)

@@ -6,7 +6,7 @@ import os
 
 import pytest
 
-from yade_geogrid.analysis.run_folder import PREPARED_FILES, RunFolder, RunState, SampleStore, truncate_csv
+from yade_geogrid.analysis.run_folder import PREPARED_FILES, RunFolder, RunState, SampleStore, collect_finished, truncate_csv
 
 
 def test_names_and_state(tmp_path):
@@ -78,3 +78,22 @@ def test_the_small_files_of_a_run_are_copied_without_scenes_or_id_lists(tmp_path
     assert open(tmp_path / "copy" / "results.csv").read() == "results.csv"
     copy = RunFolder(str(tmp_path / "copy")).read_state()
     assert copy.case == {"seed": 3} and copy.n_clumps == 2 and copy.clump_ids == copy.grid_ids == copy.sizes_m == []
+
+
+def test_a_campaigns_finished_runs_are_collected_with_their_logs(tmp_path):
+    camp = tmp_path / "campaign"
+    for name, finished in (("none_6.7kPa_s1", True), ("BG1_6.7kPa_s1", False)):
+        os.makedirs(camp / name)
+        (camp / name / "results.csv").write_text("rows of " + name)
+        (camp / name / "checkpoint.yade.gz").write_text("scene")
+        if finished:
+            (camp / name / "summary.json").write_text("{}")
+    os.makedirs(camp / "logs")
+    (camp / "logs" / "none_6.7kPa_s1.log").write_text("log")
+    (camp / "logs" / "BG1_6.7kPa_s1.log").write_text("still going")
+    assert collect_finished(str(camp), str(tmp_path / "dest")) == ["none_6.7kPa_s1"]
+    assert sorted(os.listdir(tmp_path / "dest")) == ["logs", "none_6.7kPa_s1"]
+    assert sorted(os.listdir(tmp_path / "dest" / "none_6.7kPa_s1")) == ["results.csv", "summary.json"]
+    assert os.listdir(tmp_path / "dest" / "logs") == ["none_6.7kPa_s1.log"]
+    with pytest.raises(FileNotFoundError, match="expected a campaign's --out"):
+        collect_finished(str(tmp_path / "nowhere"), str(tmp_path / "dest"))

@@ -438,3 +438,22 @@ def test_a_scene_of_another_class_layout_is_refused_before_it_is_read(consolidat
         with pytest.raises(RuntimeError, match=f"class layout {saved or 'not recorded'}, expected {d['class_layout']}"):
             sb.load_scene(other)
         assert len(O.bodies) == 0   # refused before O.load
+
+
+def test_a_copied_scene_does_not_write_into_the_records_it_was_copied_from(tmp_path):
+    # a run's recorders name files of the run's folder; a copy of its scene loaded elsewhere
+    # (a benchmark, a user's experiment) must not append to them
+    from yade.wrapper import FabricTensorRecorder
+    O.reset()
+    box = sb.build_box(GEOM)
+    run, copy = tmp_path / "run", tmp_path / "copy"
+    run.mkdir()
+    copy.mkdir()
+    O.engines = O.engines + [FabricTensorRecorder(file=str(run / "fabric.csv"), iterPeriod=1, label="fabric")]
+    sb.save_scene(box, str(run / "checkpoint.yade.gz"))
+    for f in ("checkpoint.yade.gz", "checkpoint.yade.gz.json"):
+        (copy / f).write_bytes((run / f).read_bytes())
+    sb.load_scene(str(copy / "checkpoint.yade.gz"))
+    assert bonds.labelled("fabric").file == str(copy / "fabric.csv")
+    sb.load_scene(str(run / "checkpoint.yade.gz"))   # where it was saved: its own records
+    assert bonds.labelled("fabric").file == str(run / "fabric.csv")

@@ -107,6 +107,32 @@ def settings_differences(runs):
     return {k: vals for k, vals in seen.items() if len(vals) > 1}
 
 
+def runs_table(runs):
+    """Markdown rows of each run that has a summary: its seed, spheres, its preparation's and
+    its test's (consolidation and shear) wall time [s] and its time stepper. A run's
+    `seconds` (summary.json) sum every session of the run, its preparation included when the
+    sample was prepared in it; the preparation's own are `sample.seconds`, and state.json says
+    whether the sample came from a store instead (then the run did not pay for it). Without
+    state.json the split is not known and the test's column shows the run's total, marked."""
+    rows = []
+    for g, rs in runs.items():
+        for seed, d in sorted(rs):
+            s = read_summary(d)
+            if s is None:
+                continue
+            prep = (s.get("sample") or {}).get("seconds")
+            state_path = os.path.join(d, "state.json")
+            if os.path.exists(state_path):
+                with open(state_path) as fh:
+                    stored = json.load(fh).get("sample_from_store")
+                test = f"{s['seconds'] - (prep if stored is None and prep is not None else 0):.0f}"
+                prep_txt = "-" if prep is None else f"{prep:.0f}" + (" (store)" if stored else "")
+            else:
+                test, prep_txt = f"{s['seconds']:.0f} (run total)", "-" if prep is None else f"{prep:.0f}"
+            rows.append(f"| {g} | {seed} | {s.get('n_spheres', '-')} | {prep_txt} | {test} | {run_settings(s)['time_stepper']} |")
+    return rows
+
+
 def prepared_unit_weight(run_dir):
     """The unit weight [kN/m^3] of a run's prepared sample (its summary.json's), or None."""
     v = ((read_summary(run_dir) or {}).get("sample") or {}).get("unit_weight_kN_per_m3")
@@ -242,6 +268,13 @@ def report(out_dir, md_name="REPORT.md"):
             lines.append(f"| {g} | " + " | ".join("-" if v is None else pm(v[0], v[1], '.3g', '.2g') for v in row.values()) + " |")
         for g, row in micro.items():
             table[g]["micromechanics"] = row
+    timed = runs_table(runs)
+    if timed:
+        lines += ["", "## Runs", "",
+                  "Each run's wall time as its summary records it, summed over the sessions it ran in: the "
+                  "sample's preparation ('store': prepared by another run, taken from the sample store), then the "
+                  "test (consolidation and shear).", "",
+                  "| case | seed | spheres | preparation [s] | test [s] | time stepper |", "|---|---|---|---|---|---|"] + timed
     lines += ["", "## Figures", ""] + [f"![{os.path.basename(f)}]({os.path.basename(f)})" for f in figures]
     with open(os.path.join(out_dir, md_name), "w") as fh:
         fh.write("\n".join(lines) + "\n")

@@ -155,6 +155,27 @@ class RunFolder:
         return names
 
 
+def collect_finished(campaign_dir, dest):
+    """Copy every finished run of a campaign folder (a run folder holding summary.json) into
+    dest/<run> (RunFolder.copy_small_files) with its log (campaign_dir/logs/<run>.log, if
+    any) into dest/logs: what its report is made from and what is committed of a campaign.
+    Runs still going are left out. Returns the names of the runs copied."""
+    if not os.path.isdir(campaign_dir):
+        raise FileNotFoundError(f"{campaign_dir} is not a directory: expected a campaign's --out")
+    names = []
+    for name in sorted(os.listdir(campaign_dir)):
+        run = RunFolder(os.path.join(campaign_dir, name))
+        if not os.path.isfile(run.file("summary.json")):
+            continue
+        run.copy_small_files(os.path.join(dest, name))
+        log = os.path.join(campaign_dir, "logs", name + ".log")
+        if os.path.isfile(log):
+            os.makedirs(os.path.join(dest, "logs"), exist_ok=True)
+            copy_file(log, os.path.join(dest, "logs", name + ".log"))
+        names.append(name)
+    return names
+
+
 def truncate_csv(path, keep):
     """Drop the data rows of a CSV (comment lines and header kept) for which keep(row dict)
     is false, atomically: rows a run wrote after its last checkpoint, before it resumes."""

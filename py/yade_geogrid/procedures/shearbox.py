@@ -275,7 +275,10 @@ def save_scene(box: ShearBox, path):
 def load_scene(path):
     """Load a scene saved by save_scene; returns its ShearBox. A scene saved by a build of the
     plugin whose classes were laid out otherwise (another class_layout(), or none recorded) is
-    refused before it is read."""
+    refused before it is read. The scene's recorders append to files named when it was saved;
+    loaded from another folder (a copy of a run's checkpoint), they would append to that run's
+    records, so a recorder whose file lies in another folder is pointed at the file of the
+    same name beside the loaded scene."""
     import json
     for p in (path, path + ".json"):
         if not os.path.exists(p):
@@ -295,6 +298,11 @@ def load_scene(path):
         raise RuntimeError(f"{path} could not be loaded ({e}): expected a scene saved by this build of YADE and "
                            "yade-geogrid (a scene saved by another build whose classes differ cannot be read; "
                            "run that step again, e.g. in a new output directory)") from e
+    here = os.path.dirname(os.path.abspath(path))
+    for e in O.engines:
+        f = getattr(e, "file", None)
+        if isinstance(f, str) and f and os.path.dirname(os.path.abspath(f)) != here:
+            e.file = os.path.join(here, os.path.basename(f))
     d["geometry"] = BoxGeometry(**d["geometry"])
     if "anchors" not in d:   # saved before the box kept them: the bodies held horizontally only
         d["anchors"] = [b.id for b in O.bodies if b is not None and set(b.state.blockedDOFs) == {"x", "y"}]

@@ -184,6 +184,14 @@ def cmd_report(a):
     return 0
 
 
+def cmd_collect(a):
+    from ..analysis.run_folder import collect_finished
+    names = collect_finished(a.dir, a.dest)
+    print(f"collect: {len(names)} finished run(s) of {a.dir} copied to {a.dest}: " + ", ".join(names))
+    print(f"next: scripts/geogrid report {a.dest}")
+    return 0
+
+
 def _grid_name(*extra):
     """An argparse type accepting the grids' names and the extra words given (e.g. "none")."""
     def check(s):
@@ -292,6 +300,11 @@ def parser():
     r = sub.add_parser("report", help="figures and REPORT.md of a campaign directory, from its CSVs")
     r.add_argument("dir", help="the campaign's --out")
     r.set_defaults(fn=cmd_report)
+    k = sub.add_parser("collect", help="copy a campaign's finished runs (small files and logs, no scenes) to a folder to "
+                                       "report on and commit")
+    k.add_argument("dir", help="the campaign's --out")
+    k.add_argument("dest", help="the folder to copy them to (e.g. under examples/results/)")
+    k.set_defaults(fn=cmd_collect)
     return ap
 
 
