@@ -46,6 +46,7 @@ void ClumpNewtonIntegrator::makeLists()
 	movers.clear();
 	members.clear();
 	seen.clear();
+	workEnd.clear();
 	const BodyContainer& bodies = *scene->bodies;
 	seen.reserve(bodies.size());
 	for (size_t i = 0; i < bodies.size(); i++) {
@@ -72,8 +73,19 @@ void ClumpNewtonIntegrator::makeLists()
 			mv.count = (int)members.size() - mv.first;
 		}
 		movers.push_back(mv);
+		// a clump's gathering of forces, its rotation and its members' motion, against a
+		// standalone body's step: about 4 + members standalone steps
+		workEnd.push_back((workEnd.empty() ? 0 : workEnd.back()) + (mv.clump ? 4 + mv.count : 1));
 	}
 	listBuilds++;
+}
+
+long ClumpNewtonIntegrator::threadShare(int t, int nThreads) const
+{
+	if (t <= 0 || movers.empty()) return 0;
+	if (t >= nThreads) return (long)movers.size();
+	const long target = workEnd.back() * t / nThreads;
+	return (long)(std::lower_bound(workEnd.begin(), workEnd.end(), target) - workEnd.begin());
 }
 
 void ClumpNewtonIntegrator::prefetchBodies(const Mover& mv) const
@@ -118,18 +130,26 @@ void ClumpNewtonIntegrator::action()
 	namespace rm = geogrid::rigid;
 	const Real     dt        = scene->dt;
 	const bool     normalize = scene->iter % normalizeEvery == 0;
-	const long     n         = (long)movers.size();
 	ForceContainer& forces   = scene->forces;
 	Real            trigger  = 0; // the collider's trigger, see rigid::colliderTrigger
 #ifdef YADE_OPENMP
-#pragma omp parallel for schedule(static) reduction(max : trigger)
+#pragma omp parallel reduction(max : trigger)
 #endif
-	for (long k = 0; k < n; k++) {
+	{
+#ifdef YADE_OPENMP
+	// each thread takes one run of movers of about equal work (threadShare): clumps and
+	// standalone bodies lie in long runs of ids (a grid's spheres, then the grains), which
+	// equal counts would share unevenly, and one run each keeps each thread's reads in order
+	const long lo = threadShare(omp_get_thread_num(), omp_get_num_threads()), hi = threadShare(omp_get_thread_num() + 1, omp_get_num_threads());
+#else
+	const long lo = 0, hi = (long)movers.size();
+#endif
+	for (long k = lo; k < hi; k++) {
 		// The bodies are scattered in memory and each step visits them once: ask for those of
 		// later movers early (their Body objects two stages ahead, then what they point to),
 		// so that their loads overlap this one's arithmetic. Hints only: no effect on results.
-		if (k + 2 * prefetchAhead < n) prefetchBodies(movers[k + 2 * prefetchAhead]);
-		if (k + prefetchAhead < n) prefetchStates(movers[k + prefetchAhead]);
+		if (k + 2 * prefetchAhead < hi) prefetchBodies(movers[k + 2 * prefetchAhead]);
+		if (k + prefetchAhead < hi) prefetchStates(movers[k + prefetchAhead]);
 		const Mover&      mv = movers[k];
 		Body*             b  = mv.body;
 		State*            st = b->state.get();
@@ -191,6 +211,7 @@ void ClumpNewtonIntegrator::action()
 			ms->angVel                 = st->angVel;
 			if (mb->bound) trigger = std::max(trigger, rm::colliderTrigger(ms->pos, mb->bound->refPos, mb->bound->sweepLength));
 		}
+	}
 	}
 	timingDeltas->checkpoint("motion integration");
 	maxVelocitySq = trigger;

@@ -29,7 +29,9 @@ private:
 	};
 	std::vector<Mover>  movers;
 	std::vector<Member> members;
-	std::vector<Body*>  seen; // the container's bodies when the lists were made
+	std::vector<Body*>  seen;    // the container's bodies when the lists were made
+	std::vector<long>   workEnd; // the movers' work summed up to each (in standalone steps)
+	long                threadShare(int t, int nThreads) const; // first mover of thread t
 	static constexpr long prefetchAhead = 4; // movers (2 to 16 measured alike on the quick scene)
 	void                prefetchBodies(const Mover&) const;
 	void                prefetchStates(const Mover&) const;
