@@ -160,3 +160,18 @@ def test_yade_batch_runs_table_lines_with_the_plugin(tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr
     assert "GRID BG1 BG1 1.0" in (tmp_path / "run1.log").read_text()
     assert "GRID TG3 TG3 1.0" in (tmp_path / "run2.log").read_text()
+
+
+def test_a_resumed_runs_earlier_logs_are_kept(tmp_path):
+    # YADE's batch runner writes a job's log afresh: the campaign keeps the earlier sessions'
+    from yade_geogrid.runs import campaign
+    logs = tmp_path / "logs"
+    logs.mkdir()
+    (logs / "TG3_6.7kPa_s1.log").write_text("session 1: preparation")
+    (logs / "none_6.7kPa_s1.log").write_text("")   # empty: nothing to keep
+    campaign.keep_earlier_logs(str(logs), ["TG3_6.7kPa_s1", "none_6.7kPa_s1", "BG1_6.7kPa_s1"])
+    (logs / "TG3_6.7kPa_s1.log").write_text("session 2: shear from 4 mm")
+    campaign.keep_earlier_logs(str(logs), ["TG3_6.7kPa_s1"])
+    assert (logs / "TG3_6.7kPa_s1.1.log").read_text() == "session 1: preparation"
+    assert (logs / "TG3_6.7kPa_s1.2.log").read_text() == "session 2: shear from 4 mm"
+    assert sorted(os.listdir(logs)) == ["TG3_6.7kPa_s1.1.log", "TG3_6.7kPa_s1.2.log", "none_6.7kPa_s1.log"]

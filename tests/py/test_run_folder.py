@@ -90,10 +90,12 @@ def test_a_campaigns_finished_runs_are_collected_with_their_logs(tmp_path):
             (camp / name / "summary.json").write_text("{}")
     os.makedirs(camp / "logs")
     (camp / "logs" / "none_6.7kPa_s1.log").write_text("log")
+    (camp / "logs" / "none_6.7kPa_s1.1.log").write_text("its first session")
+    (camp / "logs" / "none_6.7kPa_s10.log").write_text("another run's")
     (camp / "logs" / "BG1_6.7kPa_s1.log").write_text("still going")
     assert collect_finished(str(camp), str(tmp_path / "dest")) == ["none_6.7kPa_s1"]
     assert sorted(os.listdir(tmp_path / "dest")) == ["logs", "none_6.7kPa_s1"]
     assert sorted(os.listdir(tmp_path / "dest" / "none_6.7kPa_s1")) == ["results.csv", "summary.json"]
-    assert os.listdir(tmp_path / "dest" / "logs") == ["none_6.7kPa_s1.log"]
+    assert sorted(os.listdir(tmp_path / "dest" / "logs")) == ["none_6.7kPa_s1.1.log", "none_6.7kPa_s1.log"]
     with pytest.raises(FileNotFoundError, match="expected a campaign's --out"):
         collect_finished(str(tmp_path / "nowhere"), str(tmp_path / "dest"))

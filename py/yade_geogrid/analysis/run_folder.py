@@ -157,8 +157,8 @@ class RunFolder:
 
 def collect_finished(campaign_dir, dest):
     """Copy every finished run of a campaign folder (a run folder holding summary.json) into
-    dest/<run> (RunFolder.copy_small_files) with its log (campaign_dir/logs/<run>.log, if
-    any) into dest/logs: what its report is made from and what is committed of a campaign.
+    dest/<run> (RunFolder.copy_small_files) with its logs (campaign_dir/logs/<run>.log and
+    those of its earlier sessions, <run>.<k>.log) into dest/logs: what its report is made from and what is committed of a campaign.
     Runs still going are left out. Returns the names of the runs copied."""
     if not os.path.isdir(campaign_dir):
         raise FileNotFoundError(f"{campaign_dir} is not a directory: expected a campaign's --out")
@@ -168,10 +168,12 @@ def collect_finished(campaign_dir, dest):
         if not os.path.isfile(run.file("summary.json")):
             continue
         run.copy_small_files(os.path.join(dest, name))
-        log = os.path.join(campaign_dir, "logs", name + ".log")
-        if os.path.isfile(log):
-            os.makedirs(os.path.join(dest, "logs"), exist_ok=True)
-            copy_file(log, os.path.join(dest, "logs", name + ".log"))
+        logs = os.path.join(campaign_dir, "logs")
+        for f in (sorted(os.listdir(logs)) if os.path.isdir(logs) else []):
+            # its log, and those of its earlier sessions (<name>.<k>.log)
+            if f == name + ".log" or (f.startswith(name + ".") and f[len(name) + 1:-4].isdigit() and f.endswith(".log")):
+                os.makedirs(os.path.join(dest, "logs"), exist_ok=True)
+                copy_file(os.path.join(logs, f), os.path.join(dest, "logs", f))
         names.append(name)
     return names
 

@@ -85,6 +85,24 @@ def write_table(cases, out_dir, path, samples_dir=None):
     return rows
 
 
+def keep_earlier_logs(logs_dir, names):
+    """Before a batch starts the runs `names` again: YADE's batch runner writes each job's
+    log afresh (logs_dir/<name>.log), so the log of an earlier session of a run it resumes
+    (its preparation, its first millimetres) is kept as <name>.<k>.log, k = 1, 2, ... in the
+    order of the sessions. Returns the paths kept."""
+    kept = []
+    for name in names:
+        log = os.path.join(logs_dir, name + ".log")
+        if not os.path.isfile(log) or os.path.getsize(log) == 0:
+            continue
+        k = 1
+        while os.path.exists(os.path.join(logs_dir, f"{name}.{k}.log")):
+            k += 1
+        os.replace(log, os.path.join(logs_dir, f"{name}.{k}.log"))
+        kept.append(os.path.join(logs_dir, f"{name}.{k}.log"))
+    return kept
+
+
 def table_defaults():
     """Every table column's value for a job run without a table line (yade.utils.
     readParamsFromTable's keywords): ShearCase's defaults."""

@@ -155,6 +155,7 @@ def cmd_campaign(a):
     if todo and not a.table_only:
         src = _source_dir()
         os.makedirs(os.path.join(out, "logs"), exist_ok=True)
+        campaign.keep_earlier_logs(os.path.join(out, "logs"), [r[0] for r in todo])
         cmd = [os.path.join(src, "scripts", "yade-batch"), "-j", str(a.jobs * a.job_threads), "--job-threads",
                str(a.job_threads), "--log", os.path.join(out, "logs", "@.log"), "--plot-update", "0",
                "--refresh", "300", table, os.path.join(os.path.dirname(os.path.abspath(__file__)), "campaign_job.py")]
