@@ -176,15 +176,10 @@ void ClumpNewtonIntegrator::action()
 		const unsigned blocked       = st->blockedDOFs;
 		const bool     useAspherical = exactAsphericalRot && b->isAspherical() && (blocked & State::DOF_RXRYRZ) == State::DOF_NONE;
 		if (blocked != State::DOF_ALL) {
-			Vector3r a;
-			if (dampGravity) {
-				a = rm::linearAcceleration(f, st->mass, gravity, blocked, true);
-				if (st->isDamped) rm::dampAcceleration(damping, dt, st->vel, a);
-			} else {
-				a = rm::linearAcceleration(f, st->mass, gravity, blocked, false);
-				if (st->isDamped) rm::dampAcceleration(damping, dt, st->vel, a);
-				a += rm::gravityOnFree(gravity, blocked);
-			}
+			// gravity damped with the other forces, or (dampGravity false) added after the damping
+			Vector3r a = rm::linearAcceleration(f, st->mass, gravity, blocked, dampGravity);
+			if (st->isDamped) rm::dampAcceleration(damping, dt, st->vel, a);
+			if (!dampGravity) a += rm::gravityOnFree(gravity, blocked);
 			st->vel += dt * a;
 			if (!useAspherical) {
 				Vector3r aa = rm::angularAcceleration(m, st->inertia, blocked);
