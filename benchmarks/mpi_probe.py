@@ -48,10 +48,12 @@ for i in range(nx):
                 ids.append((O.bodies.append(utils.sphere(c, r, material=mat)), [], i))
 floor = O.bodies.append(utils.box((nx * 1.1 * r, ny * 1.1 * r, -0.005), (nx * 2 * r, ny * 2 * r, 0.005), fixed=True, material=mat))
 O.engines = bonds.engines(damping=0.3, gravity=(0, 0, -9.81))
-# yade.mpy drives YADE's InsertionSortCollider by its class name: put it in place of the package's
+# yade.mpy drives YADE's InsertionSortCollider and NewtonIntegrator by their class names: put
+# them in place of the package's
 if os.getenv("PROBE_OWN_COLLIDER", "0") != "1":
     O.engines = [InsertionSortCollider([Bo1_Sphere_Aabb(label="bo1s"), Bo1_Box_Aabb()], label="collider", verletDist=0.2 * r)
                  if e.__class__.__name__ == "VerletInsertionSortCollider" else e for e in O.engines]
+bonds.replace_integrator("NewtonIntegrator")
 ROW = []
 if case == "bonds":   # a bonded row of spheres spanning the subdomains, both ends held, sagging under its weight
     gmat = O.materials.append(materials.make_material(materials.GEOGRID, label="grid"))
@@ -70,7 +72,7 @@ if case == "servo":   # a plate 1 mm above the highest grain, pushed down to 2 k
     O.bodies[plate].state.blockedDOFs = "xyzXYZ"
     servo = NormalStressServo(ids=[plate], targetStress=2e3, area=lx * ly, maxVelocity=0.05, label="servo",
                               parallelMode=rank is not None)
-    k = [n for n, e in enumerate(O.engines) if e.__class__.__name__ == "NewtonIntegrator"][0]
+    k = O.engines.index(bonds.engines_of("NewtonIntegrator")[0])
     O.engines = O.engines[:k] + [servo] + O.engines[k:]
 recorders = []
 if case == "recorders":

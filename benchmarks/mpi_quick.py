@@ -42,8 +42,9 @@ def main(scene, warmup, steps):
     v = shearing.quasi_static_velocity(preset.params.density_kg_m3, servo.targetStress, preset.shear_inertial_number)
     shearing.shear_engines(servo, v, damping=0.0)
     sb.set_shear_velocity(box, v)
-    tc.replace_collider("InsertionSortCollider")   # mpy needs YADE's collider
-    tc.yade_verlet_dist()
+    tc.replace_collider("InsertionSortCollider")   # mpy finds the collider and the integrator by their
+    tc.yade_verlet_dist()                          # exact class names: YADE's own
+    bonds.replace_integrator("NewtonIntegrator")
     if rank is None:
         O.run(warmup, True)
         t = time.time()
