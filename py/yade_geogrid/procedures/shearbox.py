@@ -245,11 +245,15 @@ def boundary_stresses(box: ShearBox):
 PLUGIN_CLASSES = ("ClumpInertia", "ClumpStiffnessTimeStepper", "ContactRecorder", "FabricTensorRecorder", "PolarHistogramRecorder",
                   "Ig2_Sphere_Sphere_ScGeomNoIncrement", "NormalStressServo", "ParallelBondMat", "ParallelBondPhys",
                   "Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys", "Law2_ScGeom6D_ParallelBondPhys_ParallelBond",
-                  "TrueWeight", "VerletInsertionSortCollider")
+                  "TrueWeight", "VerletInsertionSortCollider", "ClumpNewtonIntegrator")
+#: classes the plugin gained after scenes had been saved without them: a scene whose recorded
+#: layout is that of the other classes was saved by a build without them, so it holds none,
+#: and the layout of what it holds is the one checked
+ADDED_CLASSES = ("ClumpNewtonIntegrator",)
 
 
 @functools.lru_cache(maxsize=None)
-def class_layout():
+def class_layout(classes=PLUGIN_CLASSES):
     """A short digest of the plugin's classes as a saved scene holds them: each class's
     attributes, in their order, with their types. YADE's binary archives (.yade, .yade.gz)
     hold the values in that order and not by name, so a scene saved under another layout
@@ -258,7 +262,7 @@ def class_layout():
     import hashlib
     import json
     import yade.wrapper
-    layout = {c: [f"{k}:{type(v).__name__}" for k, v in getattr(yade.wrapper, c)().dict().items()] for c in PLUGIN_CLASSES}
+    layout = {c: [f"{k}:{type(v).__name__}" for k, v in getattr(yade.wrapper, c)().dict().items()] for c in classes}
     return hashlib.sha256(json.dumps(layout, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -286,7 +290,7 @@ def load_scene(path):
     with open(path + ".json") as fh:
         d = json.load(fh)
     saved, now = d.pop("class_layout", None), class_layout()
-    if saved != now:
+    if saved != now and saved != class_layout(tuple(c for c in PLUGIN_CLASSES if c not in ADDED_CLASSES)):
         raise RuntimeError(f"{path} was saved by a build of yade-geogrid whose classes are laid out otherwise (class layout "
                            f"{saved or 'not recorded'}, expected {now}): its values would be read into the wrong members. "
                            "Load it with the build that saved it, or run that step again (e.g. in a new output directory)")
