@@ -155,6 +155,22 @@ class RunFolder:
         return names
 
 
+def session_log(logs_dir, name, k):
+    """The log of the k-th earlier session (k = 1, 2, ...) of the run `name` of a campaign:
+    the batch runner writes logs_dir/<name>.log afresh, and the campaign keeps the one before
+    as logs_dir/<name>.<k>.log."""
+    return os.path.join(logs_dir, f"{name}.{k}.log")
+
+
+def run_logs(logs_dir, name):
+    """The names of the log files of the run `name` in logs_dir, sorted: its log and those of
+    its earlier sessions (session_log)."""
+    if not os.path.isdir(logs_dir):
+        return []
+    return sorted(f for f in os.listdir(logs_dir) if f == name + ".log"
+                  or (f.startswith(name + ".") and f.endswith(".log") and f[len(name) + 1:-4].isdigit()))
+
+
 def collect_finished(campaign_dir, dest):
     """Copy every finished run of a campaign folder (a run folder holding summary.json) into
     dest/<run> (RunFolder.copy_small_files) with its logs (campaign_dir/logs/<run>.log and
@@ -168,12 +184,9 @@ def collect_finished(campaign_dir, dest):
         if not os.path.isfile(run.file("summary.json")):
             continue
         run.copy_small_files(os.path.join(dest, name))
-        logs = os.path.join(campaign_dir, "logs")
-        for f in (sorted(os.listdir(logs)) if os.path.isdir(logs) else []):
-            # its log, and those of its earlier sessions (<name>.<k>.log)
-            if f == name + ".log" or (f.startswith(name + ".") and f[len(name) + 1:-4].isdigit() and f.endswith(".log")):
-                os.makedirs(os.path.join(dest, "logs"), exist_ok=True)
-                copy_file(os.path.join(logs, f), os.path.join(dest, "logs", f))
+        for f in run_logs(os.path.join(campaign_dir, "logs"), name):
+            os.makedirs(os.path.join(dest, "logs"), exist_ok=True)
+            copy_file(os.path.join(campaign_dir, "logs", f), os.path.join(dest, "logs", f))
         names.append(name)
     return names
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 from ..procedures import subballast
 from .direct_shear import ShearCase
-from ..analysis.run_folder import RunFolder
+from ..analysis.run_folder import RunFolder, session_log
 
 
 @dataclass(frozen=True)
@@ -88,18 +88,18 @@ def write_table(cases, out_dir, path, samples_dir=None):
 def keep_earlier_logs(logs_dir, names):
     """Before a batch starts the runs `names` again: YADE's batch runner writes each job's
     log afresh (logs_dir/<name>.log), so the log of an earlier session of a run it resumes
-    (its preparation, its first millimetres) is kept as <name>.<k>.log, k = 1, 2, ... in the
-    order of the sessions. Returns the paths kept."""
+    (its preparation, its first millimetres) is kept as <name>.<k>.log (run_folder.
+    session_log), k = 1, 2, ... in the order of the sessions. Returns the paths kept."""
     kept = []
     for name in names:
         log = os.path.join(logs_dir, name + ".log")
         if not os.path.isfile(log) or os.path.getsize(log) == 0:
             continue
         k = 1
-        while os.path.exists(os.path.join(logs_dir, f"{name}.{k}.log")):
+        while os.path.exists(session_log(logs_dir, name, k)):
             k += 1
-        os.replace(log, os.path.join(logs_dir, f"{name}.{k}.log"))
-        kept.append(os.path.join(logs_dir, f"{name}.{k}.log"))
+        os.replace(log, session_log(logs_dir, name, k))
+        kept.append(session_log(logs_dir, name, k))
     return kept
 
 
