@@ -2,7 +2,9 @@
 #include "kernels/RigidMotion.hpp"
 
 #include <core/Clump.hpp>
+#include <core/Dispatching.hpp>
 #include <core/Scene.hpp>
+#include <pkg/common/InsertionSortCollider.hpp>
 
 #include <algorithm>
 #include <stdexcept>
@@ -78,6 +80,18 @@ void ClumpNewtonIntegrator::makeLists()
 		workEnd.push_back((workEnd.empty() ? 0 : workEnd.back()) + (mv.clump ? 4 + mv.count : 1));
 	}
 	listBuilds++;
+	boundsCopied = false;
+}
+
+bool ClumpNewtonIntegrator::colliderRuns(ColliderRuns& runs) const
+{
+	runs.clear();
+	for (const auto& e : scene->engines) {
+		if (const auto* isc = dynamic_cast<const InsertionSortCollider*>(e.get())) runs.emplace_back(isc, isc->numAction);
+		else if (dynamic_cast<const Collider*>(e.get()) || dynamic_cast<const BoundDispatcher*>(e.get()))
+			return false;
+	}
+	return true;
 }
 
 long ClumpNewtonIntegrator::threadShare(int t, int nThreads) const
@@ -95,24 +109,43 @@ void ClumpNewtonIntegrator::prefetchBodies(const Mover& mv) const
 		__builtin_prefetch(members[j].body);
 }
 
-void ClumpNewtonIntegrator::prefetchStates(const Mover& mv) const
+void ClumpNewtonIntegrator::prefetchStates(const Mover& mv, bool bounds) const
 {
 	__builtin_prefetch(mv.body->state.get(), 1);
 	for (int j = mv.first; j < mv.first + mv.count; j++) {
 		const Body* b = members[j].body;
 		__builtin_prefetch(b->state.get(), 1);
-		if (b->bound) __builtin_prefetch(b->bound.get());
+		if (bounds && b->bound) __builtin_prefetch(b->bound.get());
 		__builtin_prefetch(members[j].rel);
 	}
+}
+
+Real ClumpNewtonIntegrator::boundTrigger(bool fromCopy, const Body* b, BoundCopy& copy, const Vector3r& pos)
+{
+	if (!fromCopy) {
+		copy.bounded = (bool)b->bound;
+		if (copy.bounded) {
+			copy.refPos      = b->bound->refPos;
+			copy.sweepLength = b->bound->sweepLength;
+		}
+	}
+	return copy.bounded ? geogrid::rigid::colliderTrigger(pos, copy.refPos, copy.sweepLength) : 0;
 }
 
 void ClumpNewtonIntegrator::action()
 {
 	if (!unsupported().empty()) {
+		boundsCopied = false; // the bounds may change meanwhile
 		NewtonIntegrator::action();
 		return;
 	}
 	if (!listsValid()) makeLists();
+	ColliderRuns runs;
+	const bool   canCopy = colliderRuns(runs);
+	// the copies of the bounds are those the collider's last run left: read them, else read
+	// the bounds (and copy them when the collider's runs can be followed)
+	const bool fromCopies = canCopy && boundsCopied && runs == boundsTaken;
+	if (!fromCopies) boundReads++;
 	timingDeltas->start();
 	scene->forces.sync();
 	timingDeltas->checkpoint("forces sync");
@@ -149,8 +182,8 @@ void ClumpNewtonIntegrator::action()
 		// later movers early (their Body objects two stages ahead, then what they point to),
 		// so that their loads overlap this one's arithmetic. Hints only: no effect on results.
 		if (k + 2 * prefetchAhead < hi) prefetchBodies(movers[k + 2 * prefetchAhead]);
-		if (k + prefetchAhead < hi) prefetchStates(movers[k + prefetchAhead]);
-		const Mover&      mv = movers[k];
+		if (k + prefetchAhead < hi) prefetchStates(movers[k + prefetchAhead], !fromCopies);
+		Mover&           mv = movers[k];
 		Body*             b  = mv.body;
 		State*            st = b->state.get();
 		const Body::id_t  id = b->id;
@@ -195,7 +228,7 @@ void ClumpNewtonIntegrator::action()
 		if (!useAspherical) rm::rotateSpherical(st->ori, st->angVel, dt);
 		else
 			rm::rotateAspherical(st->ori, st->angVel, st->angMom, st->inertia, m, dt, normalize);
-		if (b->bound) trigger = std::max(trigger, rm::colliderTrigger(st->pos, b->bound->refPos, b->bound->sweepLength));
+		trigger = std::max(trigger, boundTrigger(fromCopies, b, mv.bound, st->pos));
 		for (int j = mv.first; j < mv.first + mv.count; j++) {
 			Body*                  mb  = members[j].body;
 			State*                 ms  = mb->state.get();
@@ -204,12 +237,14 @@ void ClumpNewtonIntegrator::action()
 			ms->ori                    = mm.ori;
 			ms->vel                    = mm.vel;
 			ms->angVel                 = st->angVel;
-			if (mb->bound) trigger = std::max(trigger, rm::colliderTrigger(ms->pos, mb->bound->refPos, mb->bound->sweepLength));
+			trigger = std::max(trigger, boundTrigger(fromCopies, mb, members[j].bound, ms->pos));
 		}
 	}
 	}
 	timingDeltas->checkpoint("motion integration");
 	maxVelocitySq = trigger;
+	boundsCopied  = canCopy;
+	boundsTaken.swap(runs);
 	fastSteps++;
 	timingDeltas->checkpoint("sync max vel");
 }

@@ -2,7 +2,9 @@
 position, orientation, velocity and angular velocity, and every contact force, equal to the
 last bit at every compared step, whichever path the engine takes (its flat lists, or
 NewtonIntegrator's own pass for the steps they do not cover), and its lists made again
-whenever the bodies or a clump's members change.
+whenever the bodies or a clump's members change; the collider run at the same steps (its run
+count and the trigger it reads are compared too), the integrator reading the bodies' bounds
+only after the collider's runs, from its copies of them in between.
 
 Equal to the last bit is the right bar: both engines perform the same floating-point
 operations in the same order, and a clump sample is chaotic, so that any difference, down to
@@ -11,7 +13,7 @@ one unit in the last place of one body, grows into a visible one within a few hu
 import numpy as np
 import pytest
 from yade import O, utils
-from yade.wrapper import ClumpNewtonIntegrator, NewtonIntegrator
+from yade.wrapper import Bo1_Sphere_Aabb, ClumpNewtonIntegrator, NewtonIntegrator, SpatialQuickSortCollider
 
 from helpers import clump_sample, loaded_grid
 from yade_geogrid.scene import bonds
@@ -22,7 +24,9 @@ def snapshot():
               for b in O.bodies if b is not None]
     real = sorted((i.id1, i.id2, tuple(i.phys.normalForce), tuple(i.phys.shearForce))
                   for i in O.interactions if i.isReal)
-    return bodies, real
+    # the collider's runs so far, and the trigger the integrator left for its next step
+    collider = [getattr(e, "numAction", None) for e in O.engines if "Collider" in type(e).__name__]
+    return bodies, real, (collider, bonds.labelled("newton").maxVelocitySq)
 
 
 def run_both(build, steps, every, events=None):
@@ -47,6 +51,7 @@ def run_both(build, steps, every, events=None):
     for (step, a), (_, b) in zip(snaps[NewtonIntegrator], snaps[ClumpNewtonIntegrator]):
         assert a[0] == b[0], f"body states differ at step {step}"
         assert a[1] == b[1], f"contact forces differ at step {step}"
+        assert a[2] == b[2], f"collider runs or trigger differ at step {step}"
     return bonds.labelled("newton"), [len(s[1]) for _, s in snaps[ClumpNewtonIntegrator]]
 
 
@@ -54,6 +59,10 @@ def test_a_settling_then_sheared_clump_sample_moves_as_under_newton_integrator()
     # 15,000 steps damped (0.7) under 10 g, then 5,000 undamped with the box's lower half moving
     newton, contacts = run_both(lambda cls: clump_sample(settle_steps=15000, integrator=cls), 5000, 250)
     assert newton.fastSteps == 15000 + 5000 and newton.listBuilds == 1   # the lists, made once, did all the steps
+    # the bounds read at the steps the collider ran (it runs before the integrator), the
+    # copies used at all others
+    runs = bonds.labelled("collider").numAction
+    assert newton.boundReads == runs and 0 < runs < newton.fastSteps / 5, (newton.boundReads, runs)
     # contacts in play at every compared step (73 when the shear starts; the undamped pile
     # loosens as it is sheared, to 19 at the fewest)
     assert min(contacts) > 10
@@ -122,6 +131,21 @@ def test_every_branch_and_every_change_of_the_bodies_moves_as_under_newton_integ
     assert newton.listBuilds == 2 + len(events)
     print("real contacts at the compared steps", contacts)
     assert min(contacts) > 10   # contacts in play at every compared step
+
+
+def test_with_a_collider_whose_runs_it_cannot_follow_it_reads_the_bounds_at_every_step():
+    # SpatialQuickSortCollider updates the bounds at every step and has no run count for the
+    # integrator to follow: the bounds are read every step, the motion NewtonIntegrator's.
+    # (The bonded grid: that collider cannot take clumps, bodies without a bound.)
+    def build(cls):
+        loaded_grid()
+        bonds.replace_integrator(cls)
+        i = next(k for k, e in enumerate(O.engines) if "Collider" in type(e).__name__)
+        O.engines = O.engines[:i] + [SpatialQuickSortCollider([Bo1_Sphere_Aabb()])] + O.engines[i + 1:]
+    newton, contacts = run_both(build, 6000, 500)
+    print("real interactions at the compared steps", contacts)
+    assert newton.boundReads == newton.fastSteps == 6000
+    assert max(contacts) > 2 * 16 * 15   # the ball's contact with the sheet besides the bonds
 
 
 @pytest.mark.parametrize("setting", ["trackEnergy", "mask"])
