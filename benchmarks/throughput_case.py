@@ -16,7 +16,7 @@ import tempfile
 import time
 import types
 
-from yade import O
+from yade import O, utils
 
 from yade_geogrid.runs.estimate import rss_bytes
 from yade_geogrid.scene import bonds
@@ -227,6 +227,20 @@ def yade_stack():
     bonds.replace_integrator("NewtonIntegrator")
 
 
+def carry_shear_forces(shear):
+    """Make the contacts of `shear` ((id1, id2) -> shear force on body 2 [N], as the package's
+    law and YADE's linear one both define it) with the scene's present stack and give each its
+    shear force: YADE's stack then goes on from the sheared sample's state. Made from the
+    positions alone, its contacts would start without the tangential forces that carry the
+    sample's shear stress, and the sample, relieved of them, would lose more than half of its
+    contacts within 300 steps: on the quick unreinforced sample at 30 mm, 3,975 contacts fall
+    to 1,660 in 280 steps, to 3,079 with the shear forces carried over, where the package's
+    stack keeps 3,719 (the rest of the difference not examined)."""
+    for (a, b), f in shear.items():
+        i = utils.createInteraction(a, b)
+        i.phys.shearForce = f
+
+
 def hexa_scene(radius_m):
     """The quick preset's shear box holding a regular hexagonal packing of spheres of radius
     radius_m, pressed together by 1e-5 radius_m, resting on the base and under the plate
@@ -302,9 +316,12 @@ def main(case, args):
         shearing.shear_engines(servo, v, damping=preset.shear_damping)
         direct_shear.add_fabric_recorder(box, os.path.join(tempfile.mkdtemp(), "fabric.csv"), v)
         sb.set_shear_velocity(box, v)
-        if args["stack"] == "yade":
-            O.interactions.clear()   # YADE's stack starts from the positions alone (no bonds: unreinforced samples)
+        if args["stack"] == "yade":   # (no bonds: unreinforced samples)
+            shear = {(i.id1, i.id2): tuple(i.phys.shearForce) for i in O.interactions if i.isReal}
+            O.interactions.clear()
             yade_stack()
+            carry_shear_forces(shear)
+            info["carried_contacts"] = len(shear)
         elif args.get("collider") == "yade":   # the package's stack with YADE's collider, as it was before
             replace_collider("InsertionSortCollider")   # this package's collider: at YADE's default verletDist
             yade_verlet_dist()

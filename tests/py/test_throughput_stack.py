@@ -56,6 +56,36 @@ def test_yade_stack_gives_every_contact_the_linear_models_stiffness_whatever_the
     assert found == {("grains", "grains"): 2, ("grains", "walls"): 1}
 
 
+def test_the_sheared_samples_shear_forces_are_carried_into_yades_stack():
+    # two overlapping spheres loaded in shear by the package's law; in YADE's stack the
+    # contact goes on from the same shear force, and the next step adds the same increment
+    mat = O.materials.append(materials.make_material(materials.SUBBALLAST))
+    a = O.bodies.append(utils.sphere((0, 0, 0), 1e-3, material=mat))
+    b = O.bodies.append(utils.sphere((2e-3 - 1e-6, 0, 0), 1e-3, material=mat))
+    for k in (a, b):
+        O.bodies[k].state.blockedDOFs = "xyzXYZ"   # a held, b moved at its velocity:
+    O.bodies[b].state.vel = (0, 1e-3, 0)           # sliding along y, well within friction
+    O.engines = bonds.engines()
+    O.dt = 1e-8
+    O.run(10, True)
+    before = {(i.id1, i.id2): tuple(i.phys.shearForce) for i in O.interactions if i.isReal}
+    assert abs(before[(a, b)][1]) > 0
+    O.interactions.clear()
+    mod = _load_script()
+    mod.yade_stack()
+    mod.carry_shear_forces(before)
+    i = O.interactions[a, b]
+    assert type(i.phys).__name__ == "FrictPhys" and tuple(i.phys.shearForce) == before[(a, b)]
+    O.step()
+    # one more step of the same sliding goes on from the carried force: it grows by one
+    # increment ks vel dt (vel dt = 1e-11 m), not from zero. The package's law made the ten
+    # increments before to 1e-6; YADE's increment here is 1.0005 of ks vel dt (measured; its
+    # formulation is another), so the increment is compared to 1e-3.
+    ks = i.phys.ks
+    assert before[(a, b)][1] == pytest.approx(-10 * ks * 1e-11, rel=1e-6)
+    assert i.phys.shearForce[1] - before[(a, b)][1] == pytest.approx(-ks * 1e-11, rel=1e-3)
+
+
 def test_yade_stack_uses_yades_own_collider_at_its_default_verlet_distance():
     # the other stride settings are carried over; verletDist is YADE's default, whatever the
     # package's shear stage set for its own collider
