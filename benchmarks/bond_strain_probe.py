@@ -29,6 +29,7 @@ import tempfile
 import numpy as np
 
 from yade import O
+from yade.wrapper import InteractionLoop
 from yade_geogrid.analysis.run_folder import RunFolder
 from yade_geogrid.procedures import micromechanics as mm, shearbox as sb
 
@@ -173,7 +174,7 @@ def main():
               f"{row['Fn_N']:9.3g} {row['Fs_N']:8.3g} {row['Mb_Nmm']:9.3g} {row['grain_force_N']:9.3g} "
               f"{row['one_grain_strain_pct']:11.3g}")
     gone = broken(ref, g)
-    laws = [f for e in O.engines if e.__class__.__name__ == "InteractionLoop" for f in e.lawDispatcher.functors
+    laws = [f for e in O.engines if isinstance(e, InteractionLoop) for f in e.lawDispatcher.functors
             if hasattr(f, "brokenInTension")]
     n_t, n_s = sum(f.brokenInTension for f in laws), sum(f.brokenInShear for f in laws)
     print(f"the law's count of broken bonds (since the scene's law was made): {n_t} in tension, {n_s} in shear")

@@ -59,7 +59,7 @@ def rotate_rigidly(ids, axis, angle, steps, center=(0, 0, 0)):
     O.engines = O.engines[:-2] + [O.engines[-1]]
 
 
-def clump_sample(n_side=5, n_layers=6, seed=3, settle_steps=20000, integrator=None):
+def clump_sample(n_side=5, n_layers=6, seed=3, settle_steps=20000, integrator=None, loop=None):
     """Clumps of three overlapping spheres (2.5-3.5 mm) on a jittered lattice in a small
     split box, thrown about at up to 0.3 m/s and settled for `settle_steps` steps under 10 g
     with damping (the same in both runs, with this package's collider), then undamped, still
@@ -87,6 +87,8 @@ def clump_sample(n_side=5, n_layers=6, seed=3, settle_steps=20000, integrator=No
     O.engines = bonds.engines(damping=0.7, gravity=(0, 0, -98.1))
     if integrator is not None:
         bonds.replace_integrator(integrator)
+    if loop is not None:
+        bonds.replace_interaction_loop(loop)
     O.dt = 5e-6   # about 0.3 x the critical step of the lightest sphere on kn = 1e6 N/m
     O.run(settle_steps, True)
     bonds.labelled("newton").damping = 0.0   # (10 g kept: at 1 g the pile, pressed for 10 g, would spring apart)
@@ -109,3 +111,43 @@ def loaded_grid(n=16, r=1e-3):
     bonds.bond_all()
     O.bodies[ball].state.vel = (0, 0, -0.3)
     O.dt = 1e-6   # about 0.1 x the critical step of a grid sphere on its bonds
+
+
+def snapshot():
+    """Every body's position, orientation, velocity and angular velocity, every real
+    interaction's forces, the colliders' run counts and the integrator's trigger: what two
+    runs that should be identical are compared by, to the last bit."""
+    bodies = [(b.id, tuple(b.state.pos), tuple(b.state.ori), tuple(b.state.vel), tuple(b.state.angVel))
+              for b in O.bodies if b is not None]
+    real = sorted((i.id1, i.id2, tuple(i.phys.normalForce), tuple(i.phys.shearForce))
+                  for i in O.interactions if i.isReal)
+    # the collider's runs so far, and the trigger the integrator left for its next step
+    collider = [getattr(e, "numAction", None) for e in O.engines if "Collider" in type(e).__name__]
+    return bodies, real, (collider, bonds.labelled("newton").maxVelocitySq)
+
+
+def compare_runs(kinds, build, steps, every, events=None):
+    """Build the scene once for each of `kinds` (build(kind)) and run it `steps` steps,
+    taking a snapshot() every `every` steps; `events` maps a step to a function applied to
+    every run just before it. Asserts that the runs' snapshots are equal, to the last bit.
+    Returns the number of real interactions at each snapshot of the last run."""
+    events = events or {}
+    snaps = []
+    for kind in kinds:
+        O.reset()
+        build(kind)
+        snaps.append([])
+        done = 0
+        while done < steps:
+            nxt = min([done + every] + [s for s in events if s > done])
+            O.run(nxt - done, True)
+            done = nxt
+            if done in events:
+                events[done]()
+            snaps[-1].append((done, snapshot()))
+    for other in snaps[1:]:
+        for (step, a), (_, b) in zip(snaps[0], other):
+            assert a[0] == b[0], f"body states differ at step {step}"
+            assert a[1] == b[1], f"contact forces differ at step {step}"
+            assert a[2] == b[2], f"collider runs or trigger differ at step {step}"
+    return [len(s[1]) for _, s in snaps[-1]]

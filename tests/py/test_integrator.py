@@ -15,44 +15,19 @@ import pytest
 from yade import O, utils
 from yade.wrapper import Bo1_Sphere_Aabb, ClumpNewtonIntegrator, NewtonIntegrator, SpatialQuickSortCollider
 
-from helpers import clump_sample, loaded_grid
+from helpers import clump_sample, compare_runs, loaded_grid
 from yade_geogrid.scene import bonds
 
 
-def snapshot():
-    bodies = [(b.id, tuple(b.state.pos), tuple(b.state.ori), tuple(b.state.vel), tuple(b.state.angVel))
-              for b in O.bodies if b is not None]
-    real = sorted((i.id1, i.id2, tuple(i.phys.normalForce), tuple(i.phys.shearForce))
-                  for i in O.interactions if i.isReal)
-    # the collider's runs so far, and the trigger the integrator left for its next step
-    collider = [getattr(e, "numAction", None) for e in O.engines if "Collider" in type(e).__name__]
-    return bodies, real, (collider, bonds.labelled("newton").maxVelocitySq)
-
-
 def run_both(build, steps, every, events=None):
-    """Build the scene once with each integrator and run it `steps` steps, comparing snapshots
-    every `every` steps; `events` maps a step to a function applied to both runs just before
-    it. Returns the ClumpNewtonIntegrator of the second run and the number of real contacts
-    at each snapshot."""
-    events = events or {}
-    snaps = {}
-    for cls in (NewtonIntegrator, ClumpNewtonIntegrator):
-        O.reset()
+    """The scene built by build(cls) under each integrator, compared (helpers.compare_runs).
+    Returns the ClumpNewtonIntegrator of the second run and the number of real contacts at
+    each snapshot."""
+    def build_checked(cls):
         build(cls)
         assert type(bonds.labelled("newton")) is cls
-        snaps[cls], done = [], 0
-        while done < steps:
-            nxt = min([done + every] + [s for s in events if s > done])
-            O.run(nxt - done, True)
-            done = nxt
-            if done in events:
-                events[done]()
-            snaps[cls].append((done, snapshot()))
-    for (step, a), (_, b) in zip(snaps[NewtonIntegrator], snaps[ClumpNewtonIntegrator]):
-        assert a[0] == b[0], f"body states differ at step {step}"
-        assert a[1] == b[1], f"contact forces differ at step {step}"
-        assert a[2] == b[2], f"collider runs or trigger differ at step {step}"
-    return bonds.labelled("newton"), [len(s[1]) for _, s in snaps[ClumpNewtonIntegrator]]
+    contacts = compare_runs((NewtonIntegrator, ClumpNewtonIntegrator), build_checked, steps, every, events)
+    return bonds.labelled("newton"), contacts
 
 
 def test_a_settling_then_sheared_clump_sample_moves_as_under_newton_integrator():

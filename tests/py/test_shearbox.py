@@ -438,16 +438,18 @@ def test_a_scene_of_another_class_layout_is_refused_before_it_is_read(consolidat
         with pytest.raises(RuntimeError, match=f"class layout {saved or 'not recorded'}, expected {d['class_layout']}"):
             sb.load_scene(other)
         assert len(O.bodies) == 0   # refused before O.load
-    # a scene saved by a build before the plugin's ADDED_CLASSES, whose layout of the others is
-    # this one's, is read
-    older = str(tmp_path / "older.yade.gz")
-    shutil.copy(path, older)
-    without = sb.class_layout(tuple(c for c in sb.PLUGIN_CLASSES if c not in sb.ADDED_CLASSES))
-    assert without != d["class_layout"]
-    with open(older + ".json", "w") as fh:
-        json.dump({**d, "class_layout": without}, fh)
-    sb.load_scene(older)
-    assert len(O.bodies) > 0
+    # a scene saved by a build before one of the plugin's ADDED_CLASSES (and so before those
+    # added after it), whose layout of the others is this one's, is read
+    for k, added in enumerate(sb.ADDED_CLASSES):
+        older = str(tmp_path / f"older_{added}.yade.gz")
+        shutil.copy(path, older)
+        without = sb.class_layout(tuple(c for c in sb.PLUGIN_CLASSES if c not in sb.ADDED_CLASSES[k:]))
+        assert without != d["class_layout"]
+        with open(older + ".json", "w") as fh:
+            json.dump({**d, "class_layout": without}, fh)
+        O.reset()
+        sb.load_scene(older)
+        assert len(O.bodies) > 0
 
 
 def test_a_copied_scene_does_not_write_into_the_records_it_was_copied_from(tmp_path):

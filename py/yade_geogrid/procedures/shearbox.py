@@ -245,11 +245,18 @@ def boundary_stresses(box: ShearBox):
 PLUGIN_CLASSES = ("ClumpInertia", "ClumpStiffnessTimeStepper", "ContactRecorder", "FabricTensorRecorder", "PolarHistogramRecorder",
                   "Ig2_Sphere_Sphere_ScGeomNoIncrement", "NormalStressServo", "ParallelBondMat", "ParallelBondPhys",
                   "Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys", "Law2_ScGeom6D_ParallelBondPhys_ParallelBond",
-                  "TrueWeight", "VerletInsertionSortCollider", "ClumpNewtonIntegrator")
-#: classes the plugin gained after scenes had been saved without them: a scene whose recorded
-#: layout is that of the other classes was saved by a build without them, so it holds none,
-#: and the layout of what it holds is the one checked
-ADDED_CLASSES = ("ClumpNewtonIntegrator",)
+                  "TrueWeight", "VerletInsertionSortCollider", "ClumpNewtonIntegrator", "PrefetchingInteractionLoop")
+#: classes the plugin gained after scenes had been saved without them, in the order they were
+#: added: a scene whose recorded layout is that of the classes before some of them was saved
+#: by a build without those, so it holds none of them, and the layout of what it holds is the
+#: one checked
+ADDED_CLASSES = ("ClumpNewtonIntegrator", "PrefetchingInteractionLoop")
+
+
+def readable_layouts():
+    """The class layouts of the builds whose scenes this one reads: its own, and those of the
+    builds before each of ADDED_CLASSES."""
+    return {class_layout(tuple(c for c in PLUGIN_CLASSES if c not in ADDED_CLASSES[k:])) for k in range(len(ADDED_CLASSES) + 1)}
 
 
 @functools.lru_cache(maxsize=None)
@@ -290,7 +297,7 @@ def load_scene(path):
     with open(path + ".json") as fh:
         d = json.load(fh)
     saved, now = d.pop("class_layout", None), class_layout()
-    if saved != now and saved != class_layout(tuple(c for c in PLUGIN_CLASSES if c not in ADDED_CLASSES)):
+    if saved not in readable_layouts():
         raise RuntimeError(f"{path} was saved by a build of yade-geogrid whose classes are laid out otherwise (class layout "
                            f"{saved or 'not recorded'}, expected {now}): its values would be read into the wrong members. "
                            "Load it with the build that saved it, or run that step again (e.g. in a new output directory)")

@@ -1,7 +1,7 @@
 """Engines and helpers for assemblies of spheres joined by parallel bonds."""
 from yade import O
 from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, ForceResetter, Ig2_Box_Sphere_ScGeom,
-                          Ig2_Sphere_Sphere_ScGeomNoIncrement, InteractionLoop,
+                          Ig2_Sphere_Sphere_ScGeomNoIncrement, InteractionLoop, PrefetchingInteractionLoop,
                           Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys,
                           ClumpNewtonIntegrator, Law2_ScGeom6D_ParallelBondPhys_ParallelBond,
                           NewtonIntegrator, PyRunner, VerletInsertionSortCollider)
@@ -25,12 +25,15 @@ def engines(damping=0.0, gravity=(0, 0, 0), extra=()):
     increment the parallel-bond law does not read. The integrator is ClumpNewtonIntegrator,
     labelled ``newton``: YADE's NewtonIntegrator (the same motion to the last bit, the same
     attributes) over a flat list of the bodies it moves and of each clump's members; in a
-    scene of one's own, use it wherever NewtonIntegrator would go.
+    scene of one's own, use it wherever NewtonIntegrator would go. The interaction loop is
+    PrefetchingInteractionLoop: YADE's InteractionLoop (the same functors, the same forces
+    to the last bit) asking for each interaction's memory a few interactions ahead; in a
+    scene of one's own, construct it as InteractionLoop, or use replace_interaction_loop().
     """
     return [
         ForceResetter(),
         VerletInsertionSortCollider([Bo1_Sphere_Aabb(label="bo1s"), Bo1_Box_Aabb()], label="collider"),
-        InteractionLoop(
+        PrefetchingInteractionLoop(
             [Ig2_Sphere_Sphere_ScGeomNoIncrement(label="ig2ss"), Ig2_Box_Sphere_ScGeom()],
             [Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys(label="ip2pb")],
             [Law2_ScGeom6D_ParallelBondPhys_ParallelBond(label="law2pb")]),
@@ -95,6 +98,26 @@ def replace_integrator(kind=ClumpNewtonIntegrator):
     for e in eng:
         if isinstance(e, yade.wrapper.InsertionSortCollider):
             e.newton = new
+    return new
+
+
+def replace_interaction_loop(kind=PrefetchingInteractionLoop):
+    """Put a new interaction loop of class `kind` (this package's PrefetchingInteractionLoop,
+    or YADE's InteractionLoop; a class or its name) in place of the scene's InteractionLoop
+    (of either class), with the same functors (the same objects, labels kept) and
+    attributes. Returns the new loop."""
+    import yade.wrapper
+    cls = getattr(yade.wrapper, kind) if isinstance(kind, str) else kind
+    eng = list(O.engines)
+    found = [i for i, e in enumerate(eng) if isinstance(e, InteractionLoop)]
+    if len(found) != 1:
+        raise ValueError(f"O.engines holds {len(found)} InteractionLoops: expected exactly one to replace")
+    old = eng[found[0]]
+    eng[found[0]] = new = cls(list(old.geomDispatcher.functors), list(old.physDispatcher.functors),
+                              list(old.lawDispatcher.functors))
+    for a in ("callbacks", "loopOnSortedInteractions", "label", "dead", "ompThreads"):
+        setattr(new, a, getattr(old, a))
+    O.engines = eng
     return new
 
 
