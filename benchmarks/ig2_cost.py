@@ -8,14 +8,16 @@ Run:  scripts/yade -j1 -n -x benchmarks/ig2_cost.py SCENE [ROUNDS] [STEPS]
          --preset quick --seed 4 --distance 1 --out DIR`); ROUNDS (5) pairs of blocks of STEPS
          (200) steps, in the order a b b a ...
 """
+import os
 import statistics
 import sys
-import time
 
 from yade import O
 from yade.wrapper import Ig2_Box_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeomNoIncrement, InteractionLoop
 
 from yade_geogrid.procedures import shearbox as sb, shearing
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))   # under `yade -x`, __file__ is yade's own
+from timing import timed_steps  # noqa: E402
 
 
 def use(cls):
@@ -41,9 +43,7 @@ def main(path, rounds=5, steps=200):
         for name, cls in (pair if r % 2 == 0 else pair[::-1]):
             use(cls)
             O.run(20, True)
-            t = time.time()
-            O.run(steps, True)
-            res[name].append((time.time() - t) / steps)
+            res[name].append(timed_steps(steps) / steps)
     for name, ts in res.items():
         print(f"{name:40s} best {1e3 * min(ts):.2f} ms/step, median {1e3 * statistics.median(ts):.2f} ms/step")
     a, b = (statistics.median(res[n]) for n, _ in pair)

@@ -22,7 +22,6 @@ import os
 import subprocess
 import sys
 import tempfile
-import time
 from statistics import median
 
 here = os.path.dirname(os.path.abspath(sys.argv[0]))   # under `yade -x`, __file__ is yade's own
@@ -35,6 +34,7 @@ def one(variant, scene, quick_scene):
     """In this process: build the scene, set the collider, time the step."""
     sys.path.insert(0, here)
     import throughput_case as tc
+    from timing import timed_steps
     from yade import O
     if scene == "quick":
         from yade_geogrid.procedures import shearbox as sb, shearing, subballast
@@ -58,9 +58,7 @@ def one(variant, scene, quick_scene):
     O.run(100, True)
     best = float("inf")
     for _ in range(4):
-        t = time.time()
-        O.run(100, True)
-        best = min(best, (time.time() - t) / 100)
+        best = min(best, timed_steps(100) / 100)
     print("RESULT " + json.dumps(dict(scene=scene, variant=variant, s_per_step=best, interactions=len(O.interactions))),
           flush=True)
 

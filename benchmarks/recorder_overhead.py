@@ -16,12 +16,13 @@ import os
 import random
 import sys
 import tempfile
-import time
 
 from yade import O, utils
 
 from yade_geogrid.scene import bonds, materials
 from yade_geogrid.procedures import micromechanics as mm
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))   # under `yade -x`, __file__ is yade's own
+from timing import timed_steps  # noqa: E402
 
 n_target = int(sys.argv[1]) if len(sys.argv) > 1 else 50000
 steps = int(sys.argv[2]) if len(sys.argv) > 2 else 3000
@@ -54,9 +55,7 @@ def build(with_recorders, out_dir):
 def timed(with_recorders, out_dir):
     n, contacts, rec = build(with_recorders, out_dir)
     O.timingEnabled = True
-    t0 = time.perf_counter()
-    O.run(steps, True)
-    wall = time.perf_counter() - t0
+    wall = timed_steps(steps)
     own = sum(e.execTime for e in rec) * 1e-9
     calls = [e.execCount for e in rec]
     O.timingEnabled = False

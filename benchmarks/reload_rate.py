@@ -21,6 +21,8 @@ from yade.wrapper import PyRunner
 from yade_geogrid.procedures import shearbox as sb, shearing
 from yade_geogrid.runs import direct_shear
 from yade_geogrid.analysis.run_folder import RunFolder
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))   # under `yade -x`, __file__ is yade's own
+from timing import timed_steps  # noqa: E402
 
 run_dir = sys.argv[1]
 blocks = int(sys.argv[2]) if len(sys.argv) > 2 else 40
@@ -42,9 +44,7 @@ set_up()
 print(f"{run_dir}: {len(O.bodies)} bodies, v = {velocity:g} m/s, {O.numThreads} thread(s)", flush=True)
 for label, n in (("fresh load", blocks), ("after reload", blocks_after)):
     for b in range(n):
-        t = time.time()
-        O.run(steps, True)
-        ms = (time.time() - t) / steps * 1e3
+        ms = timed_steps(steps) / steps * 1e3
         real = sum(1 for i in O.interactions if i.isReal)
         print(f"{label} block {b}: {ms:.2f} ms/step  iteration {O.iter}  interactions {len(O.interactions)}  "
               f"contacts {real}  moving half x {O.bodies[box.moving[0]].state.pos[0] * 1e3:.3f} mm", flush=True)

@@ -274,6 +274,8 @@ def hexa_scene(radius_m):
 
 def main(case, args):
     here = os.path.dirname(os.path.abspath(sys.argv[0]))   # under `yade -x`, __file__ is yade's own
+    sys.path.insert(0, here)
+    from timing import timed_steps
     yade_examples = os.path.join(args.get("yade_source", ""), "examples")
     rss0 = rss_bytes()
     t_build = time.time()
@@ -345,6 +347,13 @@ def main(case, args):
             sys.exit(f"throughput_case.py: integrator {integrator!r} is unknown: expected yade or package")
         bonds.replace_integrator("NewtonIntegrator" if integrator == "yade" else "ClumpNewtonIntegrator")
     info["integrator"] = type(bonds.engines_of("NewtonIntegrator")[0]).__name__
+    # the interaction loop, likewise: "loop": "yade" or "package"
+    loop = args.get("loop", "package" if args.get("stack") == "package" else None)
+    if loop is not None:
+        if loop not in ("yade", "package"):
+            sys.exit(f"throughput_case.py: loop {loop!r} is unknown: expected yade or package")
+        bonds.replace_interaction_loop("InteractionLoop" if loop == "yade" else "PrefetchingInteractionLoop")
+    info["loop"] = type(bonds.engines_of("InteractionLoop")[0]).__name__
     n_spheres = sum(1 for b in O.bodies if b.shape is not None and b.shape.__class__.__name__ == "Sphere")
     build_s = time.time() - t_build
     warmup, steps, blocks = int(args.get("warmup", 100)), int(args["steps"]), int(args.get("blocks", 3))
@@ -366,9 +375,7 @@ def main(case, args):
     for _ in range(blocks):   # the same work in every run of a case: a fixed number of steps, timed in blocks
         if probe:
             probes.append(probe())
-        t0 = time.time()
-        O.run(steps, True)
-        block_s.append(time.time() - t0)
+        block_s.append(timed_steps(steps))
     if probe:
         probes.append(probe())
         info["probe_s"] = probes   # before each block and after the last: see Probe.__call__

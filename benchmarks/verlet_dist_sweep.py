@@ -8,13 +8,14 @@ Run:  scripts/yade -j1 -n -x benchmarks/verlet_dist_sweep.py SCENE.yade.gz VALUE
 """
 import os
 import sys
-import time
 from statistics import median
 
 from yade import O
 
 from yade_geogrid.procedures import shearbox as sb
 from yade_geogrid.scene import bonds
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))   # under `yade -x`, __file__ is yade's own
+from timing import timed_steps  # noqa: E402
 
 
 def main(path, values, steps, rounds):
@@ -28,9 +29,8 @@ def main(path, values, steps, rounds):
         for v in (values if k % 2 == 0 else values[::-1]):
             col.verletDist = v
             O.run(20, True)   # the sweep lengths adapt to the setting
-            n0, t0 = col.numAction, time.time()
-            O.run(steps, True)
-            res[v].append(((time.time() - t0) / steps, col.numAction - n0))
+            n0 = col.numAction
+            res[v].append((timed_steps(steps) / steps, col.numAction - n0))
             print(f"  verletDist {v:g}: {res[v][-1][0]:.5f} s/step, {res[v][-1][1]} collider runs, "
                   f"{len(O.interactions)} interactions", flush=True)
     for v in values:
