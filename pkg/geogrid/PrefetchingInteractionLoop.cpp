@@ -21,8 +21,23 @@ std::string PrefetchingInteractionLoop::unsupported() const
 }
 
 namespace {
-	// the memory one interaction's visit reads, by stage (each stage reads only what the
-	// stage before asked for)
+	// the loop's errors, out of its way
+	[[noreturn]] __attribute__((noinline, cold)) void noPhysFunctor(const Body& b1, const Body& b2)
+	{
+		throw std::runtime_error(
+		        "Undefined or ambiguous IPhys dispatch for types " + b1.material->getClassName() + " and " + b2.material->getClassName() + ".");
+	}
+
+	[[noreturn]] __attribute__((noinline, cold)) void noLawFunctor(const Interaction& I)
+	{
+		throw std::runtime_error(
+		        "PrefetchingInteractionLoop: none of the Law2 functors can handle interaction #" + std::to_string(I.getId1()) + "+"
+		        + std::to_string(I.getId2()) + " (geom " + I.geom->getClassName() + ", phys " + I.phys->getClassName() + ")");
+	}
+
+	// the memory one interaction's visit reads first, in two stages (the second reads only
+	// what the first asked for); the states and shapes, asked for in a third stage, measured
+	// 4 % slower on the quick TG3 scene
 	inline void prefetchInteraction(const shared_ptr<Interaction>& I) { __builtin_prefetch(I.get()); }
 
 	inline void prefetchBodies(const shared_ptr<Interaction>& I, Scene* scene)
@@ -31,15 +46,6 @@ namespace {
 		__builtin_prefetch(Body::byId(I->getId2(), scene).get());
 		__builtin_prefetch(I->geom.get(), 1);
 		__builtin_prefetch(I->phys.get(), 1);
-	}
-
-	inline void prefetchStates(const shared_ptr<Interaction>& I, Scene* scene)
-	{
-		for (const Body* b : { Body::byId(I->getId1(), scene).get(), Body::byId(I->getId2(), scene).get() })
-			if (b) {
-				__builtin_prefetch(b->state.get());
-				__builtin_prefetch(b->shape.get());
-			}
 	}
 }
 
@@ -70,7 +76,6 @@ void PrefetchingInteractionLoop::action()
 		// interactions ahead are, but for the chunk's last few, this thread's next ones)
 		if (i + 3 * stride < size) prefetchInteraction(interactions[i + 3 * stride]);
 		if (i + 2 * stride < size) prefetchBodies(interactions[i + 2 * stride], scene);
-		if (i + stride < size) prefetchStates(interactions[i + stride], scene);
 
 		const shared_ptr<Interaction>& I   = interactions[i];
 		const shared_ptr<Body>&        b1_ = Body::byId(I->getId1(), scene);
@@ -110,18 +115,12 @@ void PrefetchingInteractionLoop::action()
 			continue;
 		}
 		if (!I->functorCache.phys) I->functorCache.phys = physDispatcher->getFunctor2D(b1->material, b2->material, swap);
-		if (!I->functorCache.phys)
-			throw std::runtime_error(
-			        "Undefined or ambiguous IPhys dispatch for types " + b1->material->getClassName() + " and " + b2->material->getClassName()
-			        + ".");
+		if (!I->functorCache.phys) noPhysFunctor(*b1, *b2);
 		I->functorCache.phys->go(b1->material, b2->material, I);
 		if (!wasReal) I->iterMadeReal = scene->iter;
 		if (!I->functorCache.constLaw) {
 			I->functorCache.constLaw = lawDispatcher->getFunctor2D(I->geom, I->phys, swap);
-			if (!I->functorCache.constLaw)
-				throw std::runtime_error(
-				        "PrefetchingInteractionLoop: none of the Law2 functors can handle interaction #" + std::to_string(I->getId1()) + "+"
-				        + std::to_string(I->getId2()) + " (geom " + I->geom->getClassName() + ", phys " + I->phys->getClassName() + ")");
+			if (!I->functorCache.constLaw) noLawFunctor(*I);
 		}
 		if (!I->functorCache.constLaw->go(I->geom, I->phys, I.get())) scene->interactions->requestErase(I);
 	}

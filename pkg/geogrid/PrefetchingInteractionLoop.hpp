@@ -15,7 +15,7 @@ public:
 
 private:
 	// interactions between two prefetch stages (see action())
-	static constexpr long stride = 4; // 8 measured alike on the quick TG3 scene
+	static constexpr long stride = 4; // the interaction 3 strides ahead, its bodies 2 (8 measured alike on the quick TG3 scene)
 	// why this loop cannot run this step (empty: it can)
 	std::string unsupported() const;
 
@@ -27,8 +27,8 @@ public:
 		"container in its order, but what each interaction points to (the Interaction object, its two bodies and their "
 		"states, its geometry and physics) lies scattered in memory, and the loop waits for each load: on a grid's scene "
 		"most of InteractionLoop's own time is spent on the loads of the interaction and of its two bodies. This engine "
-		"asks for them in three stages, 12, 8 and 4 interactions ahead, so that the loads overlap the functors' "
-		"arithmetic. Prefetching is a hint to the processor: the functors are called for the same interactions, in the "
+		"asks for the interaction 12 interactions ahead and for its bodies, geometry and physics 8 ahead, so that the "
+		"loads overlap the functors' arithmetic. Prefetching is a hint to the processor: the functors are called for the same interactions, in the "
 		"same order, with the same arguments, and every force is InteractionLoop's to the last bit. Steps it does not "
 		"cover are left to InteractionLoop itself: :yref:`callbacks<InteractionLoop.callbacks>`, "
 		":yref:`loopOnSortedInteractions<InteractionLoop.loopOnSortedInteractions>`, a periodic cell, and a step "

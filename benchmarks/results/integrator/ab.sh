@@ -4,7 +4,9 @@
 # in one checkout: YADE's linear stack ("yade", unreinforced scenes only),
 # the package's stack with YADE's NewtonIntegrator ("newton"), the package's stack with YADE's
 # InteractionLoop ("yadeloop") and the package's stack as its engine lists build it, with
-# ClumpNewtonIntegrator and PrefetchingInteractionLoop ("package"); in rounds that alternate the
+# ClumpNewtonIntegrator and PrefetchingInteractionLoop ("package"), and the package's law on YADE's
+# collider (at its default verletDist), loop and integrator ("old": the stack before this
+# package's three engines); in rounds that alternate the
 # order, at each thread count, the machine's campaign jobs (campaign_job.py) and their batch runner paused meanwhile.
 # Prints "threads round stack seconds_per_step newton_ms_per_step integrator loop loop_ms_per_step".
 #   RUN=DIR [STACKS="yade newton package"] [ROUNDS=3] [THREADS="1 2"] [STEPS=300] benchmarks/results/integrator/ab.sh
@@ -28,7 +30,7 @@ for t in $THREADS; do
   for r in $(seq 1 "$ROUNDS"); do
     order=$STACKS; [ $((r % 2)) = 0 ] && order=$(echo $STACKS | tr ' ' '\n' | tac | tr '\n' ' ')
     for st in $order; do
-      case $st in yade) a='"stack": "yade"';; newton) a='"stack": "package", "integrator": "yade"';; yadeloop) a='"stack": "package", "loop": "yade"';; package) a='"stack": "package"';; esac
+      case $st in yade) a='"stack": "yade"';; newton) a='"stack": "package", "integrator": "yade"';; yadeloop) a='"stack": "package", "loop": "yade"';; old) a='"stack": "package", "collider": "yade", "loop": "yade", "integrator": "yade"';; package) a='"stack": "package"';; esac
       scripts/yade -j"$t" -n -x benchmarks/throughput_case.py "${scene[0]}" "{${scene[1]}, $a, \"steps\": $STEPS, \"blocks\": 3}" 2>/dev/null \
         | grep RESULT | python3 -c "
 import sys, json; d = json.loads(sys.stdin.read()[7:])
