@@ -339,21 +339,18 @@ def main(case, args):
         sys.exit(f"throughput_case.py: case {case!r} is unknown: expected yade-clump-triax, yade-dem2020-drum, "
                  "consolidate, shear-quick or hexa")
 
-    # the integrator: YADE's in YADE's stack, the package's in the package's (a scene saved by an
-    # older build holds YADE's); "integrator": "yade" or "package" sets it for any case
-    integrator = args.get("integrator", "package" if args.get("stack") == "package" else None)
-    if integrator is not None:
-        if integrator not in ("yade", "package"):
-            sys.exit(f"throughput_case.py: integrator {integrator!r} is unknown: expected yade or package")
-        bonds.replace_integrator("NewtonIntegrator" if integrator == "yade" else "ClumpNewtonIntegrator")
-    info["integrator"] = type(bonds.engines_of("NewtonIntegrator")[0]).__name__
-    # the interaction loop, likewise: "loop": "yade" or "package"
-    loop = args.get("loop", "package" if args.get("stack") == "package" else None)
-    if loop is not None:
-        if loop not in ("yade", "package"):
-            sys.exit(f"throughput_case.py: loop {loop!r} is unknown: expected yade or package")
-        bonds.replace_interaction_loop("InteractionLoop" if loop == "yade" else "PrefetchingInteractionLoop")
-    info["loop"] = type(bonds.engines_of("InteractionLoop")[0]).__name__
+    # the integrator and the interaction loop: YADE's in YADE's stack, the package's in the
+    # package's (a scene saved by an older build holds YADE's); "integrator" and "loop":
+    # "yade" or "package" set them for any case
+    for key, replace, yade_cls, own_cls in (
+            ("integrator", bonds.replace_integrator, "NewtonIntegrator", "ClumpNewtonIntegrator"),
+            ("loop", bonds.replace_interaction_loop, "InteractionLoop", "PrefetchingInteractionLoop")):
+        which = args.get(key, "package" if args.get("stack") == "package" else None)
+        if which is not None:
+            if which not in ("yade", "package"):
+                sys.exit(f"throughput_case.py: {key} {which!r} is unknown: expected yade or package")
+            replace(yade_cls if which == "yade" else own_cls)
+        info[key] = type(bonds.engines_of(yade_cls)[0]).__name__   # (either class is one)
     n_spheres = sum(1 for b in O.bodies if b.shape is not None and b.shape.__class__.__name__ == "Sphere")
     build_s = time.time() - t_build
     warmup, steps, blocks = int(args.get("warmup", 100)), int(args["steps"]), int(args.get("blocks", 3))

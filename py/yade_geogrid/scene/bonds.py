@@ -78,6 +78,20 @@ _INTEGRATOR_ATTRS = ("damping", "gravity", "exactAsphericalRot", "rotAlgorithm",
                      "warnNoForceReset", "kinSplit", "dampGravity", "mask", "label", "dead")
 
 
+def _replace_engine(base, kind, make):
+    """Put make(old, cls) in place of the one engine of O.engines that is a `base`, cls being
+    `kind` (a class or its name); returns the new engine."""
+    import yade.wrapper
+    cls = getattr(yade.wrapper, kind) if isinstance(kind, str) else kind
+    eng = list(O.engines)
+    found = [i for i, e in enumerate(eng) if isinstance(e, base)]
+    if len(found) != 1:
+        raise ValueError(f"O.engines holds {len(found)} {base.__name__}s: expected exactly one to replace")
+    eng[found[0]] = new = make(eng[found[0]], cls)
+    O.engines = eng
+    return new
+
+
 def replace_integrator(kind=ClumpNewtonIntegrator):
     """Put a new integrator of class `kind` (this package's ClumpNewtonIntegrator, or YADE's
     NewtonIntegrator; a class or its name) in place of the scene's NewtonIntegrator (of
@@ -87,15 +101,8 @@ def replace_integrator(kind=ClumpNewtonIntegrator):
     step). Returns the new integrator. Use it to give a scene of one's own the package's
     integrator: ``bonds.replace_integrator()``."""
     import yade.wrapper
-    cls = getattr(yade.wrapper, kind) if isinstance(kind, str) else kind
-    eng = list(O.engines)
-    found = [i for i, e in enumerate(eng) if isinstance(e, NewtonIntegrator)]
-    if len(found) != 1:
-        raise ValueError(f"O.engines holds {len(found)} NewtonIntegrators: expected exactly one to replace")
-    old = eng[found[0]]
-    eng[found[0]] = new = cls(**{a: getattr(old, a) for a in _INTEGRATOR_ATTRS})
-    O.engines = eng
-    for e in eng:
+    new = _replace_engine(NewtonIntegrator, kind, lambda old, cls: cls(**{a: getattr(old, a) for a in _INTEGRATOR_ATTRS}))
+    for e in O.engines:
         if isinstance(e, yade.wrapper.InsertionSortCollider):
             e.newton = new
     return new
@@ -106,19 +113,12 @@ def replace_interaction_loop(kind=PrefetchingInteractionLoop):
     or YADE's InteractionLoop; a class or its name) in place of the scene's InteractionLoop
     (of either class), with the same functors (the same objects, labels kept) and
     attributes. Returns the new loop."""
-    import yade.wrapper
-    cls = getattr(yade.wrapper, kind) if isinstance(kind, str) else kind
-    eng = list(O.engines)
-    found = [i for i, e in enumerate(eng) if isinstance(e, InteractionLoop)]
-    if len(found) != 1:
-        raise ValueError(f"O.engines holds {len(found)} InteractionLoops: expected exactly one to replace")
-    old = eng[found[0]]
-    eng[found[0]] = new = cls(list(old.geomDispatcher.functors), list(old.physDispatcher.functors),
-                              list(old.lawDispatcher.functors))
-    for a in ("callbacks", "loopOnSortedInteractions", "label", "dead", "ompThreads"):
-        setattr(new, a, getattr(old, a))
-    O.engines = eng
-    return new
+    def make(old, cls):
+        new = cls(list(old.geomDispatcher.functors), list(old.physDispatcher.functors), list(old.lawDispatcher.functors))
+        for a in ("callbacks", "loopOnSortedInteractions", "label", "dead", "ompThreads"):
+            setattr(new, a, getattr(old, a))
+        return new
+    return _replace_engine(InteractionLoop, kind, make)
 
 
 def count_bonds():
