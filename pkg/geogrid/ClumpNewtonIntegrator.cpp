@@ -83,6 +83,28 @@ void ClumpNewtonIntegrator::makeLists()
 	boundsCopied = false;
 }
 
+void ClumpNewtonIntegrator::takeWitness()
+{
+	witness = nullptr;
+	for (const Mover& mv : movers) {
+		const Body* b = mv.body->bound ? mv.body : nullptr;
+		for (int j = mv.first; !b && j < mv.first + mv.count; j++)
+			if (members[j].body->bound) b = members[j].body;
+		if (b) {
+			witness      = b;
+			witnessBound = b->bound.get();
+			witnessIter  = b->bound->lastUpdateIter;
+			return;
+		}
+	}
+}
+
+bool ClumpNewtonIntegrator::witnessUnchanged() const
+{
+	// the witness is a body of the lists, so alive while they hold (listsValid)
+	return witness && witness->bound.get() == witnessBound && witnessBound->lastUpdateIter == witnessIter;
+}
+
 bool ClumpNewtonIntegrator::colliderRuns(ColliderRuns& runs) const
 {
 	runs.clear();
@@ -144,7 +166,7 @@ void ClumpNewtonIntegrator::action()
 	const bool   canCopy = colliderRuns(runs);
 	// the copies of the bounds are those the collider's last run left: read them, else read
 	// the bounds (and copy them when the collider's runs can be followed)
-	const bool fromCopies = canCopy && boundsCopied && runs == boundsTaken;
+	const bool fromCopies = canCopy && boundsCopied && runs == boundsTaken && witnessUnchanged();
 	if (!fromCopies) boundReads++;
 	timingDeltas->start();
 	scene->forces.sync();
@@ -245,6 +267,7 @@ void ClumpNewtonIntegrator::action()
 	maxVelocitySq = trigger;
 	boundsCopied  = canCopy;
 	boundsTaken.swap(runs);
+	if (!fromCopies) takeWitness();
 	fastSteps++;
 	timingDeltas->checkpoint("sync max vel");
 }

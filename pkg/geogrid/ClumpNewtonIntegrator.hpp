@@ -57,6 +57,13 @@ private:
 	bool         colliderRuns(ColliderRuns&) const; // false: an engine that may update bounds unseen
 	ColliderRuns boundsTaken;                       // the collider runs when the copies were taken
 	bool         boundsCopied = false;
+	// and a witness: one bounded body of the lists, whose bound any BoundDispatcher run stamps
+	// with the step (Bound::lastUpdateIter), a run by hand between steps included
+	const Body*  witness      = nullptr;
+	const Bound* witnessBound = nullptr;
+	long         witnessIter  = -1;
+	void         takeWitness();
+	bool         witnessUnchanged() const;
 	// why the flat pass cannot run this step (empty: it can)
 	std::string unsupported() const;
 
@@ -73,10 +80,10 @@ public:
 		"aspherical bodies, the members' motion and the collider's trigger (:yref:`maxVelocitySq<NewtonIntegrator.maxVelocitySq>`). "
 		"For that trigger it keeps a copy of each body's bound reference (:yref:`refPos<Bound.refPos>`, "
 		":yref:`sweepLength<Bound.sweepLength>`), taken at the first step after each run of the collider, when every collider of "
-		"O.engines is an :yref:`InsertionSortCollider` (or derived, counted by :yref:`numAction<InsertionSortCollider.numAction>`); "
-		"with another collider or a BoundDispatcher of its own in O.engines it reads the bounds at every step. A collider's "
-		"boundDispatcher called by hand between steps updates the bounds unseen: the copies then stay those of the collider's "
-		"last run, against which its pairs were made. "
+		"O.engines is an :yref:`InsertionSortCollider` (or derived, counted by :yref:`numAction<InsertionSortCollider.numAction>`), "
+		"and read while that count and the update stamp (:yref:`lastUpdateIter<Bound.lastUpdateIter>`) of one body's bound "
+		"are unchanged (a BoundDispatcher run by hand between steps stamps it too); with another collider or a "
+		"BoundDispatcher of its own in O.engines it reads the bounds at every step. "
 		"Steps it does not cover are left to NewtonIntegrator itself, so that it can stand wherever NewtonIntegrator stands: "
 		"a periodic cell, energy tracking, :yref:`mask<NewtonIntegrator.mask>`, density scaling, another "
 		":yref:`rotAlgorithm<NewtonIntegrator.rotAlgorithm>` or :yref:`exactAsphericalRot<NewtonIntegrator.exactAsphericalRot>` "

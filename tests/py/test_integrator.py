@@ -108,6 +108,20 @@ def test_every_branch_and_every_change_of_the_bodies_moves_as_under_newton_integ
     assert min(contacts) > 10   # contacts in play at every compared step
 
 
+def test_bounds_updated_by_hand_between_steps_are_read_again():
+    # a collider's boundDispatcher called from Python moves every bound's reference without
+    # a collider run: the integrator sees it by its witness's update stamp, and reads the
+    # bounds again at the next step, as NewtonIntegrator does at every step
+    def update_bounds():
+        bonds.labelled("collider").boundDispatcher()
+    events = {300: update_bounds, 700: update_bounds}
+    newton, contacts = run_both(lambda cls: clump_sample(settle_steps=15000, integrator=cls), 1000, 100, events)
+    runs = bonds.labelled("collider").numAction
+    print("bound reads", newton.boundReads, "collider runs", runs)
+    assert newton.boundReads == runs + len(events)
+    assert min(contacts) > 10
+
+
 def test_with_a_collider_whose_runs_it_cannot_follow_it_reads_the_bounds_at_every_step():
     # SpatialQuickSortCollider updates the bounds at every step and has no run count for the
     # integrator to follow: the bounds are read every step, the motion NewtonIntegrator's.
