@@ -122,7 +122,7 @@ def snapshot():
     real = sorted((i.id1, i.id2, tuple(i.phys.normalForce), tuple(i.phys.shearForce))
                   for i in O.interactions if i.isReal)
     # the collider's runs so far, and the trigger the integrator left for its next step
-    collider = [getattr(e, "numAction", None) for e in O.engines if "Collider" in type(e).__name__]
+    collider = [getattr(e, "numAction", None) for e in bonds.engines_of("Collider")]
     return bodies, real, (collider, bonds.labelled("newton").maxVelocitySq)
 
 

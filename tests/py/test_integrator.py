@@ -129,8 +129,9 @@ def test_with_a_collider_whose_runs_it_cannot_follow_it_reads_the_bounds_at_ever
     def build(cls):
         loaded_grid()
         bonds.replace_integrator(cls)
-        i = next(k for k, e in enumerate(O.engines) if "Collider" in type(e).__name__)
-        O.engines = O.engines[:i] + [SpatialQuickSortCollider([Bo1_Sphere_Aabb()])] + O.engines[i + 1:]
+        eng = list(O.engines)
+        eng[eng.index(bonds.engines_of("Collider")[0])] = SpatialQuickSortCollider([Bo1_Sphere_Aabb()])
+        O.engines = eng
     newton, contacts = run_both(build, 6000, 500)
     print("real interactions at the compared steps", contacts)
     assert newton.boundReads == newton.fastSteps == 6000
