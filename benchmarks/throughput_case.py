@@ -366,6 +366,8 @@ def main(case, args):
         probe = Probe()
     newton = bonds.engines_of("NewtonIntegrator")[0]
     deltas0 = {d[0]: d[1] for d in newton.timingDeltas.data}
+    collider = bonds.engines_of("InsertionSortCollider")
+    runs0 = collider[0].numAction if collider else 0
     perf = PerfProfile() if args.get("perf") else None
     if perf:
         perf.start()
@@ -381,6 +383,8 @@ def main(case, args):
     info["newton_parts_ns_per_step"] = {d[0]: (d[1] - deltas0.get(d[0], 0)) / (blocks * steps)
                                         for d in newton.timingDeltas.data}
     O.timingEnabled = False
+    if collider:   # how often the collider ran in the timed blocks: its cost is per run
+        info["collider_runs"] = collider[0].numAction - runs0
     info["interactions"] = interaction_kinds()
     if args.get("dump"):
         dump_state(args["dump"])

@@ -14,10 +14,11 @@ import subprocess
 import numpy as np
 import pytest
 from yade import O
-from yade.wrapper import NormalStressServo
+from yade.utils import sphere
+from yade.wrapper import NormalStressServo, Sphere
 
 from yade_geogrid.analysis import records
-from yade_geogrid.scene import bonds, materials
+from yade_geogrid.scene import bonds, masks, materials
 from yade_geogrid.procedures import shearbox as sb, shearing
 
 TARGET = 20e3
@@ -408,6 +409,16 @@ def test_shear_engines_set_servo_and_damping_and_refuse_bad_values(consolidated)
     # the plate free to rise up to the shear velocity, and the damping asked for
     shearing.shear_engines(servo, 2.0, damping=0.0)
     assert (servo.maxVelocity, newton.damping) == (2.0, 0.0)
+    # the collider's distance: a fraction of the grains' smallest radius, whatever a grid's spheres
+    grains = [b.shape.radius for b in O.bodies if isinstance(b.shape, Sphere)]
+    collider = bonds.labelled("collider")
+    assert collider.verletDist == pytest.approx(shearing.SHEAR_VERLET_FRACTION * min(grains), rel=1e-12)
+    O.bodies.append(sphere((0, 0, 10), min(grains) / 4, fixed=True, mask=masks.GRID_GROUP_MASK))
+    shearing.shear_engines(servo, 2.0)
+    assert collider.verletDist == pytest.approx(shearing.SHEAR_VERLET_FRACTION * min(grains), rel=1e-12)
+    O.bodies.append(sphere((0, 0, 11), min(grains) / 2, fixed=True))   # a grain smaller than the others
+    shearing.shear_engines(servo, 2.0)
+    assert collider.verletDist == pytest.approx(shearing.SHEAR_VERLET_FRACTION * min(grains) / 2, rel=1e-12)
 
 
 def test_the_plugin_classes_listed_are_those_it_registers():

@@ -175,13 +175,25 @@ class ShearRecorder:
 #: 10 % never lets the integral part remove.
 SHEAR_INTEGRAL_WINDOW = 10.0
 
-#: the collider's verletDist while shearing (VerletInsertionSortCollider.verletDist; negative:
-#: a fraction of the smallest sphere radius): the package's collider keeps a pair only while
-#: its spheres come within r1 + r2 + 2 verletDist, so a smaller distance keeps fewer pairs for
-#: the interaction loop to visit, for more frequent collider runs. The contacts are the same
-#: at any setting (its stride logic); on the quick sample -0.05 takes about 15 % off a shear
-#: step against YADE's default -0.5 (benchmarks/results/verlet_dist/).
-SHEAR_VERLET_DIST = -0.05
+#: the collider's verletDist while shearing, as a fraction of the smallest grain sphere's radius
+#: (VerletInsertionSortCollider.verletDist, set as a length by shear_engines): the package's
+#: collider keeps a pair only while its spheres come within r1 + r2 + 2 verletDist, so a
+#: smaller distance keeps fewer pairs for the interaction loop to visit, for more frequent
+#: collider runs. The contacts are the same at any setting (its stride logic). On the quick
+#: unreinforced sample 0.05 takes about 15 % off a shear step against YADE's default 0.5
+#: (benchmarks/results/verlet_dist/). The grains' radius, not the smallest sphere's: a grid's
+#: spheres are 0.4 of the grains' smallest radius on the quick samples and would set a distance at which the collider
+#: runs every few steps (on the quick TG3 sample, 0.275 runs per step, 19 % more time per step).
+SHEAR_VERLET_FRACTION = 0.05
+
+
+def smallest_grain_radius():
+    """The smallest radius [m] of the scene's grain spheres (spheres without the grid's mask
+    bit, masks.GRID_MASK); None when there are none."""
+    from yade.wrapper import Sphere
+    from ..scene.masks import GRID_MASK
+    radii = [b.shape.radius for b in O.bodies if isinstance(b.shape, Sphere) and not b.groupMask & GRID_MASK]
+    return min(radii) if radii else None
 
 
 @dataclass
@@ -198,7 +210,8 @@ def shear_engines(servo, velocity_m_s: float, integral_steps: float = 400, dampi
     servo_for_packed_sample() settings over `integral_steps` steps, its integral window
     widened to SHEAR_INTEGRAL_WINDOW x the target and its plate free to rise up to the shear
     velocity; NewtonIntegrator's local damping set to `damping` (None: left as it is); the
-    collider's verletDist SHEAR_VERLET_DIST. shear() applies them; so does anything that
+    collider's verletDist SHEAR_VERLET_FRACTION x the smallest grain radius (of the smallest
+    sphere's without grains). shear() applies them; so does anything that
     times steps of a shear test (benchmarks)."""
     if not velocity_m_s > 0:
         raise ValueError(f"shear velocity = {velocity_m_s} m/s is invalid: expected > 0")
@@ -212,7 +225,8 @@ def shear_engines(servo, velocity_m_s: float, integral_steps: float = 400, dampi
                             integral_window=SHEAR_INTEGRAL_WINDOW)
     if damping is not None:
         bonds.labelled("newton").damping = damping
-    bonds.labelled("collider").verletDist = SHEAR_VERLET_DIST
+    r = smallest_grain_radius()
+    bonds.labelled("collider").verletDist = SHEAR_VERLET_FRACTION * r if r else -SHEAR_VERLET_FRACTION
 
 
 def shear(box: ShearBox, servo, velocity_m_s: float, distance_m: float, csv_path: str, d50_m: float,
