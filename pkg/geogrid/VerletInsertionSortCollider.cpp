@@ -20,6 +20,23 @@ void VerletInsertionSortCollider::invalidatePersistentData()
 {
 	InsertionSortCollider::invalidatePersistentData();
 	deferred.clear();
+	spare.clear();
+}
+
+shared_ptr<Interaction> VerletInsertionSortCollider::recycled(Body::id_t id1, Body::id_t id2)
+{
+	if (spare.empty()) return shared_ptr<Interaction>(new Interaction(id1, id2));
+	shared_ptr<Interaction> I = std::move(spare.back());
+	spare.pop_back();
+	// as Interaction(id1, id2) leaves a new one (InteractionContainer::insert sets linIx and iterBorn)
+	I->id1          = id1;
+	I->id2          = id2;
+	I->cellDist     = Vector3i::Zero();
+	I->iterLastSeen = -1;
+	I->linIx        = -1;
+	I->iterBorn     = -1;
+	I->reset(); // geom, phys and the functor cache; iterMadeReal, isActive
+	return I;
 }
 
 Real VerletInsertionSortCollider::detectionFactor()
@@ -102,7 +119,7 @@ void VerletInsertionSortCollider::action()
 #else
 		if (!Collider::mayCollide(Body::byId(i, scene).get(), Body::byId(j, scene).get()) || ic->found(i, j)) return;
 #endif
-		ic->insert(shared_ptr<Interaction>(new Interaction(i, j)));
+		ic->insert(recycled(i, j));
 	};
 	nPromoted += (long)vr::sweepDeferred(deferred, overlap, touch, promote);
 
@@ -121,11 +138,13 @@ void VerletInsertionSortCollider::action()
 		else
 			kept.push_back(I);
 	}
-	for (const auto& I : out) {
+	for (auto& I : out) {
 		const Body::id_t id1 = I->getId1(), id2 = I->getId2();
 		deferred.emplace_back(std::min(id1, id2), std::max(id1, id2));
 		ic->erase(id1, id2, I->linIx);
+		if (I.use_count() == 1) spare.push_back(std::move(I)); // held nowhere else (not from Python, say)
 	}
+	if (spare.size() > deferred.size()) spare.resize(deferred.size());
 	assert(ic->size() == kept.size());
 	nHeldBack += (long)out.size();
 	nDeferred = (long)deferred.size();

@@ -26,6 +26,11 @@ private:
 	};
 	std::vector<Reach>                     reaches;
 	std::vector<geogrid::verlet::Pair>     deferred; // sphere pairs with overlapping boxes that cannot touch before the next run
+	// held-back interactions kept for the pairs put back later (at most one per held-back
+	// pair): freeing them would leave holes in the heap, in which the contacts' geometry and
+	// physics are then allocated out of the order the interaction loop visits them
+	std::vector<shared_ptr<Interaction>>   spare;
+	shared_ptr<Interaction>                recycled(Body::id_t id1, Body::id_t id2);
 	Body::id_t                             bodiesAtLastRun = -1;
 	Real                                   detectionFactor();
 	void                                   refreshReaches();
@@ -46,7 +51,10 @@ public:
 		"(:yref:`NewtonIntegrator` re-runs the collider as soon as one does), i.e. less than √3 s in distance, so such a "
 		"pair cannot touch. Held-back pairs are checked again at every run and put back into the container when they come "
 		"within reach, before the :yref:`InteractionLoop` of that step; pairs whose boxes separate are forgotten (YADE's "
-		"collider finds them again when the boxes overlap anew). The real interactions, and hence every force, are those of "
+		"collider finds them again when the boxes overlap anew). A held-back pair's interaction object is kept (at most one per "
+		"held-back pair, fewer than YADE's collider keeps in its container) and given to the next pair put back: freed, they left "
+		"holes in the heap in which the contacts' geometry and physics were then allocated out of the order in which the "
+		"interaction loop visits them (1.3 times YADE's step on DEM2020's rotating drum, 1.06 times with them kept). The real interactions, and hence every force, are those of "
 		":yref:`InsertionSortCollider`. Pairs involving other shapes (boxes, facets, walls) are kept as YADE keeps them. "
 		"Periodic cells are not supported (an error is raised at the first run).",
 		((bool, sortInteractions, false, Attr::noSave, "Reorder the interaction container by the bodies' ids at every run. Default False: the container keeps the order in which its interactions were made, the held-back pairs taken out without moving the others, which is also the order of the interactions in memory, so that the interaction loop walks them in memory order (on a dense packing of 14,500 spheres, sorting by ids made the step about 1.5 times slower; see benchmarks/results/interaction_order). The forces do not depend on the order, but their sums on a body are taken in another order (a round-off difference)."))

@@ -94,9 +94,10 @@ def test_loaded_bonded_grid_identical_to_yade_collider_over_10000_steps():
     assert counts["VerletInsertionSortCollider"] <= counts["InsertionSortCollider"], counts
 
 
-def two_spheres_on_a_diagonal(speed):
+def two_spheres_on_a_diagonal(speed, third=False):
     """Two spheres of 1 mm whose boxes overlap while the spheres are 1.3 mm apart along a
-    body diagonal; sphere 1 moves towards sphere 0 at `speed` [m/s]."""
+    body diagonal; sphere 1 moves towards sphere 0 at `speed` [m/s]. With `third`, a third
+    sphere held on another diagonal, at (d, d, -d), whose pair with sphere 0 stays out of reach."""
     def build():
         mat = O.materials.append(materials.make_material(materials.SUBBALLAST.replace(kn_N_m=1e5, ks_N_m=5e4)))
         r = 1e-3
@@ -106,6 +107,9 @@ def two_spheres_on_a_diagonal(speed):
         O.bodies[a].state.blockedDOFs = "xyzXYZ"
         O.bodies[b].state.blockedDOFs = "xyzXYZ"
         O.bodies[b].state.vel = tuple(-speed / math.sqrt(3) for _ in range(3))
+        if third:
+            c = O.bodies.append(utils.sphere((d, d, -d), r, material=mat))
+            O.bodies[c].state.blockedDOFs = "xyzXYZ"
         O.engines = bonds.engines()
         O.dt = 1e-6
     return build
@@ -139,6 +143,21 @@ def test_pair_approaching_from_a_box_overlap_touches_at_the_same_step():
     assert first_a is not None and 2500 < first_a < 2700
     assert first_b == first_a and hist_b == hist_a
     assert vc.nPromoted == 1
+
+
+def test_a_pair_put_back_gets_a_held_back_interaction_made_new():
+    # both pairs with sphere 0 are held back at the first run, and the collider keeps their
+    # interactions; the pair (0, 1) that comes within reach is put back in one of them
+    # (InteractionContainer's order: the last held back, the pair (0, 2)'s), which must then
+    # be an interaction of the pair (0, 1) as a new one would be
+    build = two_spheres_on_a_diagonal(speed=0.5, third=True)
+    first_a, hist_a, _ = first_contact_and_forces(build, 3000, InsertionSortCollider, verletDist=5e-5)
+    first_b, hist_b, vc = first_contact_and_forces(build, 3000, VerletInsertionSortCollider, verletDist=5e-5)
+    assert first_a is not None and first_b == first_a and hist_b == hist_a
+    assert vc.nPromoted == 1 and vc.nDeferred == 1 and not O.interactions.has(0, 2)
+    i = O.interactions[0, 1]
+    assert (i.id1, i.id2, tuple(i.cellDist), i.isActive, i.iterMadeReal) == (0, 1, (0, 0, 0), True, first_b - 1)
+    assert 0 < i.iterBorn < first_b - 1   # (O.iter counts the step done) put back at a collider run before the contact
 
 
 def test_bodies_moving_beyond_the_verlet_distance_every_step_are_not_missed():
