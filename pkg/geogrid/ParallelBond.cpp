@@ -1,4 +1,5 @@
 #include "ParallelBond.hpp"
+#include "BodyAccess.hpp"
 #include "kernels/ParallelBondKernel.hpp"
 
 #include <core/Omega.hpp>
@@ -111,11 +112,21 @@ void ParallelBondPhys::breakBond(int why)
 void Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys::go(
         const shared_ptr<Material>& b1, const shared_ptr<Material>& b2, const shared_ptr<Interaction>& interaction)
 {
+	if (!setBondsNow && interaction->phys) { // the common case, every step for every contact
+		if (bondingIter != -1) bondingIter = -1; // (see below)
+		return;
+	}
+	make(b1, b2, interaction);
+}
+
+void Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys::make(
+        const shared_ptr<Material>& b1, const shared_ptr<Material>& b2, const shared_ptr<Interaction>& interaction)
+{
 	if (!setBondsNow) {
 		// turned off by hand during its iteration: forget it (a store only then, as the
 		// threads share this functor)
 		if (bondingIter != -1) bondingIter = -1;
-		if (interaction->phys) return; // the common case, every step for every contact
+		if (interaction->phys) return;
 	} else if (bondingIter == -1) {
 		bondingIter = scene->iter; // setBondsNow acts during exactly one iteration, the first in which it is seen
 	} else if (bondingIter != scene->iter) {
@@ -163,8 +174,8 @@ bool Law2_ScGeom6D_ParallelBondPhys_ParallelBond::go(shared_ptr<IGeom>& ig, shar
 	ScGeom*           geom = YADE_CAST<ScGeom*>(ig.get());
 	ParallelBondPhys* phys = YADE_CAST<ParallelBondPhys*>(ip.get());
 	const Body::id_t  id1 = I->getId1(), id2 = I->getId2();
-	const State*      s1 = Body::byId(id1, scene)->state.get();
-	const State*      s2 = Body::byId(id2, scene)->state.get();
+	const State*      s1 = geogrid_access::body(scene, id1)->state.get();
+	const State*      s2 = geogrid_access::body(scene, id2)->state.get();
 	const Real        dt = scene->dt;
 	const Vector3r&   n  = geom->normal;
 	const Real        overlap = geom->penetrationDepth;

@@ -107,6 +107,13 @@ class Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys : public IPhysFunctor
 public:
 	void go(const shared_ptr<Material>& m1, const shared_ptr<Material>& m2, const shared_ptr<Interaction>& interaction) override;
 	FUNCTOR2D(ParallelBondMat, ParallelBondMat);
+
+private:
+	// go() past its common case (a contact that has its physics, no bonding asked for): kept
+	// out of go() so that the call made for every contact at every step stays a few instructions
+	__attribute__((noinline)) void make(const shared_ptr<Material>& m1, const shared_ptr<Material>& m2, const shared_ptr<Interaction>& interaction);
+
+public:
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS(Ip2_ParallelBondMat_ParallelBondMat_ParallelBondPhys, IPhysFunctor,
 		"Create :yref:`ParallelBondPhys` from two :yref:`ParallelBondMat`. Linear stiffnesses are the bodies' values in series; "

@@ -1,4 +1,5 @@
 #include "PrefetchingInteractionLoop.hpp"
+#include "BodyAccess.hpp"
 
 #include <core/Scene.hpp>
 
@@ -42,8 +43,8 @@ namespace {
 
 	inline void prefetchBodies(const shared_ptr<Interaction>& I, Scene* scene)
 	{
-		__builtin_prefetch(Body::byId(I->getId1(), scene).get());
-		__builtin_prefetch(Body::byId(I->getId2(), scene).get());
+		__builtin_prefetch(geogrid_access::body(scene, I->getId1()).get());
+		__builtin_prefetch(geogrid_access::body(scene, I->getId2()).get());
 		__builtin_prefetch(I->geom.get(), 1);
 		__builtin_prefetch(I->phys.get(), 1);
 	}
@@ -78,8 +79,8 @@ void PrefetchingInteractionLoop::action()
 		if (i + 2 * stride < size) prefetchBodies(interactions[i + 2 * stride], scene);
 
 		const shared_ptr<Interaction>& I   = interactions[i];
-		const shared_ptr<Body>&        b1_ = Body::byId(I->getId1(), scene);
-		const shared_ptr<Body>&        b2_ = Body::byId(I->getId2(), scene);
+		const shared_ptr<Body>&        b1_ = geogrid_access::body(scene, I->getId1());
+		const shared_ptr<Body>&        b2_ = geogrid_access::body(scene, I->getId2());
 		if (!b1_ || !b2_) {
 			scene->interactions->requestErase(I);
 			continue;
