@@ -182,8 +182,9 @@ SHEAR_INTEGRAL_WINDOW = 10.0
 #: collider runs. The contacts are the same at any setting (its stride logic). On the quick
 #: unreinforced sample 0.05 takes about 15 % off a shear step against YADE's default 0.5
 #: (benchmarks/results/verlet_dist/). The grains' radius, not the smallest sphere's: a grid's
-#: spheres are 0.4 of the grains' smallest radius on the quick samples and would set a distance at which the collider
-#: runs every few steps (on the quick TG3 sample, 0.275 runs per step, 19 % more time per step).
+#: spheres (0.4 of the grains' smallest radius on the quick samples) would set a distance at
+#: which the collider runs every fourth step or so (quick TG3 sample: 7-10 % more time per
+#: step than at the grains' radius).
 SHEAR_VERLET_FRACTION = 0.05
 
 
@@ -210,8 +211,9 @@ def shear_engines(servo, velocity_m_s: float, integral_steps: float = 400, dampi
     servo_for_packed_sample() settings over `integral_steps` steps, its integral window
     widened to SHEAR_INTEGRAL_WINDOW x the target and its plate free to rise up to the shear
     velocity; NewtonIntegrator's local damping set to `damping` (None: left as it is); the
-    collider's verletDist SHEAR_VERLET_FRACTION x the smallest grain radius (of the smallest
-    sphere's without grains). shear() applies them; so does anything that
+    collider's verletDist SHEAR_VERLET_FRACTION x the smallest grain radius (in a scene
+    without grains, that fraction of the smallest sphere's: YADE's negative setting).
+    shear() applies them; so does anything that
     times steps of a shear test (benchmarks)."""
     if not velocity_m_s > 0:
         raise ValueError(f"shear velocity = {velocity_m_s} m/s is invalid: expected > 0")
