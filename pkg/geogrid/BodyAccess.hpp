@@ -1,6 +1,6 @@
 // A body by its id, as Body::byId gives it, without its two out-of-line calls (Body::byId,
 // then BodyContainer::operator[]): the same element of the same vector. For the loops that
-// look bodies up for every interaction at every step (on a regular packing of 14,500 spheres
+// look bodies up for every interaction or body at every step (on a regular packing of 14,500 spheres
 // those two calls were 8 % of the step's instructions under this package's stack).
 #pragma once
 

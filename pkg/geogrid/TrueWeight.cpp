@@ -1,4 +1,5 @@
 #include "TrueWeight.hpp"
+#include "BodyAccess.hpp"
 #include "kernels/Checks.hpp"
 
 #include <core/Scene.hpp>
@@ -24,7 +25,7 @@ void TrueWeight::action()
 #pragma omp parallel for schedule(static)
 #endif
 	for (long k = 0; k < n; ++k) {
-		const shared_ptr<Body>& b = Body::byId(ids[k], scene);
+		const shared_ptr<Body>& b = geogrid_access::body(scene, ids[k]);
 		if (!b) continue;
 		scene->forces.addForce(ids[k], (trueMasses[k] - b->state->mass) * gravity);
 	}
